@@ -1,0 +1,112 @@
+"""The `clshade` command: render, compare, info. User mistakes print one line on stderr and exit 2."""
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+from typing import NoReturn, Optional, Sequence
+
+import numpy as np
+
+from clshade.errors import ClshadeError
+from clshade.scene import CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:   # one line instead of usage + message
+        self.exit(EXIT_USAGE, f"{self.prog}: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="clshade", description="Render shaded triangle meshes with OpenCL kernels.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    render = commands.add_parser("render", help="render a scene file (or the built-in scene) to PNG / .npy")
+    render.add_argument("scene", nargs="?", type=Path, help="scene TOML file; omitted: the built-in scene")
+    render.add_argument("-o", "--output", type=Path, help="PNG to write")
+    render.add_argument("--npy", type=Path, help="also (or instead) write the float32 image as .npy")
+    render.add_argument("--method", choices=METHODS)
+    render.add_argument("--model", choices=MODELS)
+    render.add_argument("--size", metavar="WxH", help="replace the output size, e.g. 1920x1080")
+    render.add_argument("--cull", choices=CULLS)
+    render.add_argument("--precision", choices=PRECISIONS)
+    render.add_argument("--math", choices=MATHS)
+    render.add_argument("--renormalize", action=argparse.BooleanOptionalAction, default=None,
+                        help="renormalize interpolated normals per fragment (Phong shading)")
+    render.add_argument("--kernels", choices=KERNELS)
+    render.add_argument("--device", help="OpenCL device index or name part (see `clshade info`)")
+
+    compare = commands.add_parser("compare", help="SSIM, PSNR and max abs error of two images (PNG or .npy)")
+    compare.add_argument("a", type=Path)
+    compare.add_argument("b", type=Path)
+
+    info = commands.add_parser("info", help="OpenCL platforms and devices, and the one chosen")
+    info.add_argument("--device", help="show which device this name selects")
+    return parser
+
+
+def _render(args: argparse.Namespace) -> None:
+    from clshade.api import render
+    from clshade.default_scene import default_scene
+    from clshade.images import save_png
+    from clshade.scenefile import parse_size
+
+    if args.output is None and args.npy is None:
+        raise ClshadeError("render: nothing to write: give -o OUT.png and/or --npy OUT.npy")
+    size = parse_size(args.size) if args.size is not None else None
+    scene = default_scene() if args.scene is None else args.scene
+    image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
+                   precision=args.precision, math=args.math, renormalize=args.renormalize, kernels=args.kernels)
+    if args.output is not None:
+        save_png(args.output, image)
+    if args.npy is not None:
+        try:
+            np.save(args.npy, image)
+        except OSError as error:
+            raise ClshadeError(f"{args.npy}: cannot write: {error}") from None
+
+
+def _compare(args: argparse.Namespace) -> None:
+    from clshade.compare import compare
+    from clshade.images import load_image
+
+    try:
+        result = compare(load_image(args.a), load_image(args.b))
+    except ValueError as error:
+        raise ClshadeError(f"compare {args.a} {args.b}: {error}") from None
+    print(f"SSIM {result.ssim:.6f}")
+    print(f"PSNR {result.psnr:.2f} dB")
+    print(f"max abs error {result.max_abs:.6f}")
+
+
+def _info(args: argparse.Namespace) -> None:
+    from clshade.device import DEVICE_ENV, choose_device, list_devices
+
+    devices = list_devices()
+    for info in devices:
+        kind = "CPU" if info.is_cpu else "GPU/other"
+        fp64 = ", fp64" if info.has_fp64 else ""
+        print(f"[{info.index}] {info.label} ({kind}, OpenCL {info.device.version.strip()}{fp64})")
+    chosen = choose_device(args.device)
+    print(f"chosen: [{chosen.index}] {chosen.label}")
+    print(f"rule: the newest PoCL among CPU devices, else the first CPU device, else the first device; choose "
+          f"another with --device N|NAME or the environment variable {DEVICE_ENV}=N|NAME")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    # mesh-loading warnings (unused materials, colours) are one line each, without source location
+    warnings.formatwarning = lambda message, category, *rest: f"warning: {message}\n"
+    try:
+        {"render": _render, "compare": _compare, "info": _info}[args.command](args)
+    except ClshadeError as error:
+        print(error, file=sys.stderr)
+        return EXIT_USAGE
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

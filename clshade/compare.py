@@ -1,0 +1,44 @@
+"""Image comparison: SSIM (scikit-image), PSNR and the largest absolute difference."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+SSIM_WINDOW = 7   # scikit-image's default Gaussian-free 7x7 window
+
+
+@dataclass(frozen=True)
+class Comparison:
+    ssim: float      # mean structural similarity, data_range 1, over the colour channels
+    psnr: float      # dB; inf for identical images
+    max_abs: float   # largest absolute difference of a channel, in [0, 1] units
+
+    def __str__(self) -> str:
+        return f"SSIM {self.ssim:.6f}  PSNR {self.psnr:.2f} dB  max abs error {self.max_abs:.6f}"
+
+
+def as_unit_float(image: np.ndarray) -> np.ndarray:
+    """(H, W, 3) float64 in [0, 1] from a float image or the PNG's 8-bit values."""
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise ValueError(f"expected an image of shape (height, width, 3), got {image.shape}")
+    if image.dtype == np.uint8:
+        return image.astype(np.float64) / 255.0
+    return image.astype(np.float64)
+
+
+def compare(a: np.ndarray, b: np.ndarray) -> Comparison:
+    """SSIM, PSNR and max absolute error between two (H, W, 3) images (float in [0, 1], or uint8)."""
+    a, b = as_unit_float(a), as_unit_float(b)
+    if a.shape != b.shape:
+        raise ValueError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
+    smallest = min(a.shape[:2])
+    window = min(SSIM_WINDOW, smallest if smallest % 2 else smallest - 1)
+    if window < 3:
+        raise ValueError(f"SSIM needs images of at least 3x3 pixels, got {a.shape[1]}x{a.shape[0]}")
+    ssim = structural_similarity(a, b, data_range=1.0, channel_axis=-1, win_size=window)
+    max_abs = float(np.abs(a - b).max())
+    psnr = float("inf") if max_abs == 0 else float(peak_signal_noise_ratio(a, b, data_range=1.0))
+    return Comparison(float(ssim), psnr, max_abs)

@@ -1,0 +1,13 @@
+"""The one exception family clshade raises for user mistakes."""
+
+
+class ClshadeError(Exception):
+    """Base class of every error clshade reports to a user (one line, no traceback)."""
+
+
+class SceneError(ClshadeError):
+    """A scene file or scene value is invalid. The message starts with the file name and names the key."""
+
+
+class DeviceError(ClshadeError):
+    """No usable OpenCL device, or the chosen device cannot run the requested variant."""

@@ -1,0 +1,273 @@
+"""The Renderer: a scene's buffers on one OpenCL device, and the order of the stages of a frame.
+
+transform (vertices) -> setup (triangles: cull, clip, snap) -> bin (tiles) -> raster (visibility buffer)
+-> shade (pixels) -> readback.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Optional, Sequence, Union
+
+import numpy as np
+import pyopencl as cl
+import pyopencl.cltypes
+
+from clshade import layout
+from clshade.device import ComputeDevice, DeviceInfo, choose_device
+from clshade.errors import DeviceError
+from clshade.scene import Camera, Light, Scene
+from clshade.transforms import look_at_rotation, normal_matrix, perspective, translation
+from clshade.variant import TILE_H, TILE_W, Variant
+
+GUARD_PX = 2.0 ** 20        # guard band half-width in pixels: snapped coordinates stay below 2^29 grid units
+GROUP = 64                  # global sizes are padded to a multiple of this
+
+MF = cl.mem_flags
+
+
+def _padded(n: int) -> int:
+    return max(GROUP, -(-n // GROUP) * GROUP)
+
+
+def _float4(rows: np.ndarray, w: float = 0.0) -> np.ndarray:
+    out = np.full((len(rows), 4), w, dtype=np.float32)
+    out[:, :3] = rows
+    return out
+
+
+class Renderer:
+    """Keeps a scene on one device for repeated frames: context, compiled programs and buffers.
+
+    `Renderer(scene)` uploads the meshes once; `update(camera=..., lights=...)` changes the view or the lights
+    without touching them; `render()` draws a frame.
+    """
+
+    def __init__(self, scene: Union[Scene, str, Path], *, device: Union[None, str, DeviceInfo] = None,
+                 **options: object):
+        if not isinstance(scene, Scene):
+            from clshade.scenefile import load_scene
+            scene = load_scene(scene)
+        self.scene = scene.with_options(**options) if options else scene
+        info = device if isinstance(device, DeviceInfo) else choose_device(device)
+        self.device = ComputeDevice(info)
+        self._upload_meshes()
+        self._size_frame()
+        self._upload_view()
+        self._upload_lights()
+
+    # -- scene state --------------------------------------------------------------------------------------
+
+    def _buffer(self, array: np.ndarray, flags: int = MF.READ_ONLY) -> cl.Buffer:
+        array = np.ascontiguousarray(array)
+        if array.nbytes == 0:   # OpenCL has no empty buffers; a kernel never reads this one
+            array = np.zeros(1, dtype=array.dtype)
+        return cl.Buffer(self.device.context, flags | MF.COPY_HOST_PTR, hostbuf=array)
+
+    def _empty(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.device.context, MF.READ_WRITE, max(nbytes, 16))
+
+    def _upload_meshes(self) -> None:
+        """Concatenates the meshes, each recentred on its bounding-box centre in float64 (so float32 positions
+        stay small), with faces indexing the joined vertex array and carrying their mesh index in .w."""
+        positions, normals, vertex_mesh, faces, face_normals = [], [], [], [], []
+        self._centres = []
+        base = 0
+        for index, mesh in enumerate(self.scene.meshes):
+            centre = (mesh.positions.min(axis=0) + mesh.positions.max(axis=0)) / 2.0
+            self._centres.append(centre)
+            positions.append(_float4(mesh.positions - centre, 1.0))
+            normals.append(_float4(mesh.vertex_normals))
+            vertex_mesh.append(np.full(len(mesh.positions), index, dtype=np.int32))
+            face = np.empty((len(mesh.faces), 4), dtype=np.int32)
+            face[:, :3] = mesh.faces + base
+            face[:, 3] = index
+            faces.append(face)
+            face_normals.append(_float4(mesh.face_normals))
+            base += len(mesh.positions)
+        self.n_vertices, self.n_tris = base, sum(len(f) for f in faces)
+        self._positions = self._buffer(np.concatenate(positions))
+        self._normals_in = self._buffer(np.concatenate(normals))
+        self._vertex_mesh = self._buffer(np.concatenate(vertex_mesh))
+        self._faces = self._buffer(np.concatenate(faces))
+        self._face_normals = self._buffer(np.concatenate(face_normals))
+        vec4 = 16 * self.n_vertices
+        self._clip, self._world, self._normals, self._colors = (self._empty(vec4) for _ in range(4))
+        self._tri_normals, self._tri_colors = self._empty(16 * self.n_tris), self._empty(16 * self.n_tris)
+        self._overflow_capacity = max(1024, self.n_tris // 8)
+        self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * (self.n_tris + self._overflow_capacity))
+        self._overflow_count = self._empty(4)
+
+    def _size_frame(self) -> None:
+        out = self.scene.output
+        self.width, self.height = out.width, out.height
+        self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
+        n_tiles = self.tiles_x * self.tiles_y
+        self._tile_counts = self._empty(4 * n_tiles)
+        self._tile_offsets = self._empty(4 * (n_tiles + 1))
+        self._tile_cursor = self._empty(4 * n_tiles)
+        self._tile_list_capacity = 0
+        self._tile_lists = self._empty(4)
+        n_pixels = self.width * self.height
+        self._vis_tri, self._vis_bary = self._empty(4 * n_pixels), self._empty(8 * n_pixels)
+        self._images: dict[str, cl.Buffer] = {}
+
+    def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
+        """Moves the camera and/or replaces the lights; meshes and programs stay."""
+        if camera is not None:
+            from clshade.scenefile import validate_camera
+            self.scene = replace(self.scene, camera=validate_camera(self.scene.name, camera))
+        if lights is not None:
+            from clshade.scenefile import validate_lights
+            self.scene = replace(self.scene, lights=tuple(validate_lights(self.scene.name, lights)))
+        self._upload_view()
+        self._upload_lights()
+
+    def _upload_view(self) -> None:
+        cam = self.scene.camera
+        eye = np.asarray(cam.eye, dtype=np.float64)
+        projection = perspective(cam.fov_y, self.width / self.height, cam.near, cam.far)
+        view_projection = projection @ look_at_rotation(cam)
+        xforms = np.zeros(len(self.scene.meshes), dtype=layout.mesh_xform_dtype)
+        for index, (mesh, centre) in enumerate(zip(self.scene.meshes, self._centres)):
+            # recentred object space -> eye-relative world space, composed in float64
+            model = translation(-eye) @ mesh.matrix @ translation(centre)
+            xforms[index]["model"] = model[:3]
+            xforms[index]["mvp"] = view_projection @ model
+            xforms[index]["normal"][:, :3] = normal_matrix(mesh.matrix)
+        self._xforms = self._buffer(xforms)
+
+    def _upload_lights(self) -> None:
+        eye = np.asarray(self.scene.camera.eye, dtype=np.float64)
+        ambient = np.zeros(3)
+        direct = []
+        for light in self.scene.lights:
+            if light.type == "ambient":
+                ambient += light.color
+                continue
+            record = np.zeros((), dtype=layout.light_dtype)
+            if light.type == "point":
+                record["type"] = layout.LIGHT_POINT
+                record["position"][:3] = np.asarray(light.position, dtype=np.float64) - eye
+                record["attenuation"][:3] = light.attenuation
+            else:
+                direction = np.asarray(light.direction, dtype=np.float64)
+                record["type"] = layout.LIGHT_DIRECTIONAL
+                record["position"][:3] = direction / np.linalg.norm(direction)
+            record["diffuse"][:3] = light.diffuse
+            record["specular"][:3] = light.specular
+            direct.append(record)
+        self.n_lights = len(direct)
+        self._lights = self._buffer(np.array(direct, dtype=layout.light_dtype))
+        materials = np.zeros(len(self.scene.meshes), dtype=layout.material_dtype)
+        for index, mesh in enumerate(self.scene.meshes):
+            m = mesh.material
+            materials[index]["ambient"][:3] = np.asarray(m.ka) * ambient
+            materials[index]["kd"][:3] = m.kd
+            materials[index]["ks"][:3] = m.ks
+            materials[index]["alpha"] = m.shininess
+            materials[index]["beta"] = m.blinn_shininess
+        self._materials = self._buffer(materials)
+
+    # -- a frame ------------------------------------------------------------------------------------------
+
+    def variant(self, *, dtype: type = np.float32, **options: object) -> Variant:
+        """The variant key a render() call with these options would build and run."""
+        shading = self.scene.with_options(**options).shading
+        output = "uint8" if np.dtype(dtype) == np.uint8 else "float32"
+        if np.dtype(dtype) not in (np.dtype(np.uint8), np.dtype(np.float32)):
+            raise ValueError(f"dtype: expected numpy.float32 or numpy.uint8, got {np.dtype(dtype)}")
+        variant = Variant.of(shading, output)
+        if variant.precision == "float64" and not self.device.info.has_fp64:
+            raise DeviceError(f"precision float64: {self.device.info.label} has no cl_khr_fp64")
+        return variant
+
+    def render(self, *, method: Optional[str] = None, model: Optional[str] = None,
+               dtype: type = np.float32, **options: object) -> np.ndarray:
+        """Draws one frame.
+
+        Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit
+        values. Keyword options override the scene's `[shading]` table for this frame (cull, precision, math,
+        renormalize, kernels).
+        """
+        variant = self.variant(dtype=dtype, method=method, model=model, **options)
+        queue, dev = self.device.queue, self.device
+        self._transform(variant)
+        n_raster = self._setup(variant)
+        self._bin(variant, n_raster)
+        raster = dev.kernel("raster.cl", "rasterize_tiles", variant.raster_options())
+        raster(queue, (_padded(self.tiles_x * self.tiles_y * TILE_H),), None,
+                               self._raster_tris, self._tile_offsets, self._tile_lists,
+                               np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
+                               self._vis_tri, self._vis_bary)
+        return self._shade(variant)
+
+    def _transform(self, variant: Variant) -> None:
+        kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
+        kernel(self.device.queue, (_padded(self.n_vertices),), None,
+                                   np.int32(self.n_vertices), self._positions, self._normals_in,
+                                   self._vertex_mesh, self._xforms, self._materials, self._lights,
+                                   np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors)
+
+    def _setup(self, variant: Variant) -> int:
+        """Runs setup until the clipped triangles' overflow fits; returns the number of raster triangles."""
+        kernel = self.device.kernel("setup.cl", "setup_triangles", variant.setup_options())
+        queue = self.device.queue
+        guard_x, guard_y = GUARD_PX / (self.width / 2.0), GUARD_PX / (self.height / 2.0)
+        while True:
+            cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
+            kernel(queue, (_padded(self.n_tris),), None, np.int32(self.n_tris), self._faces,
+                                    self._clip, self._world, self._face_normals, self._xforms, self._materials,
+                                    self._lights, np.int32(self.n_lights), np.int32(self.width),
+                                    np.int32(self.height), np.float32(guard_x), np.float32(guard_y),
+                                    self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
+                                    self._tri_normals, self._tri_colors)
+            overflow = np.zeros(1, dtype=np.int32)
+            cl.enqueue_copy(queue, overflow, self._overflow_count)
+            if overflow[0] <= self._overflow_capacity:
+                return self.n_tris + int(overflow[0])
+            self._overflow_capacity = int(overflow[0]) * 2
+            self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize *
+                                            (self.n_tris + self._overflow_capacity))
+
+    def _bin(self, variant: Variant, n_raster: int) -> None:
+        kernel = self.device.kernel("bin.cl", "bin_triangles", variant.raster_options())
+        queue = self.device.queue
+        n_tiles = self.tiles_x * self.tiles_y
+        cl.enqueue_fill_buffer(queue, self._tile_counts, np.int32(0), 0, 4 * n_tiles)
+
+        def run(write_pass: int) -> None:
+            kernel(queue, (_padded(n_raster),), None, self._raster_tris, np.int32(n_raster),
+                                  np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
+                                  np.int32(write_pass), self._tile_counts, self._tile_cursor, self._tile_lists)
+
+        run(0)
+        counts = np.empty(n_tiles, dtype=np.int32)
+        cl.enqueue_copy(queue, counts, self._tile_counts)
+        offsets = np.zeros(n_tiles + 1, dtype=np.int64)
+        np.cumsum(counts, out=offsets[1:])
+        if offsets[-1] >= 2 ** 31:
+            raise DeviceError(f"{offsets[-1]} tile entries overflow 32-bit indices; use a smaller image or mesh")
+        offsets = offsets.astype(np.int32)
+        if offsets[-1] > self._tile_list_capacity:
+            self._tile_list_capacity = int(offsets[-1] * 1.25) + 1024
+            self._tile_lists = self._empty(4 * self._tile_list_capacity)
+        cl.enqueue_copy(queue, self._tile_offsets, offsets)
+        cl.enqueue_copy(queue, self._tile_cursor, offsets[:-1])
+        run(1)
+
+    def _shade(self, variant: Variant) -> np.ndarray:
+        kernel = self.device.kernel("shade.cl", "shade_pixels", variant.shade_options())
+        n_pixels = self.width * self.height
+        dtype = np.uint8 if variant.output == "uint8" else np.float32
+        if variant.output not in self._images:
+            self._images[variant.output] = self._empty(4 * np.dtype(dtype).itemsize * n_pixels)
+        image_buffer = self._images[variant.output]
+        background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
+        kernel(self.device.queue, (_padded(n_pixels),), None, np.int32(n_pixels),
+                             self._vis_tri, self._vis_bary, self._faces, self._world, self._normals,
+                             self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
+                             np.int32(self.n_lights), background, image_buffer)
+        image = np.empty((self.height, self.width, 4), dtype=dtype)
+        cl.enqueue_copy(self.device.queue, image, image_buffer)
+        return np.ascontiguousarray(image[:, :, :3])

@@ -1,0 +1,503 @@
+"""The float64 NumPy reference renderer: the oracle the OpenCL pipeline is tested against.
+
+Written for clarity, not speed, and sharing nothing with the kernels: its own camera matrices, near-plane and
+guard-band clipping, integer rasterizer with the top-left rule, depth test, and one lighting function that
+flat, Gouraud and Phong shading all call (they differ in *where* they light, never in *how*).
+
+The stages, in the order `render_reference` runs them:
+
+1. `_prepare`: every triangle of every mesh to eye-relative world space (float64, eye subtracted first so a
+   scene far from the origin is as precise as one at it), normals by the inverse transpose, clip coordinates.
+2. `_clip_polygon`: Sutherland-Hodgman against the near plane (z >= -w) and a guard band far outside the image
+   (so snapped integer coordinates stay well inside int64); each polygon vertex carries its barycentrics in
+   the original triangle, so every attribute is interpolated from the original three vertices.
+3. `_rasterize_triangle`: window coordinates snapped to 1/256 pixel, integer edge functions, top-left rule,
+   perspective-correct barycentrics, window depth.
+4. `rasterize_reference`: depth test (nearest window z; lower triangle index wins exact ties) into a
+   visibility buffer of triangle ids and barycentrics.
+5. `_shade`: lighting per triangle (flat), per vertex (Gouraud) or per fragment (Phong) with `lighting`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Iterator, Optional
+
+import numpy as np
+
+from clshade.errors import SceneError
+from clshade.scene import METHODS, MODELS, Light, Material, Scene
+
+SUBPIXEL = 256            # vertex positions snap to a 1/256-pixel grid (the spec's coarsest allowed)
+GUARD_PX = 2.0 ** 20      # guard band: clip polygons to within 2^20 px of the image centre; snapped
+                          # coordinates then stay below 2^29, so edge functions stay below 2^60 in int64
+CHUNK_PIXELS = 1 << 20    # rasterize big bounding boxes in row chunks of about this many pixels
+
+
+# --------------------------------------------------------------------------------------------------------
+# Camera
+
+
+def look_at(eye, target, up) -> np.ndarray:
+    """gluLookAt(eye, target, up) as a (4, 4) float64 matrix (column vectors: p_eye = V p_world)."""
+    eye = np.asarray(eye, dtype=np.float64)
+    rotation = look_at_rotation(eye, target, up)
+    view = np.eye(4)
+    view[:3, :3] = rotation
+    view[:3, 3] = -rotation @ eye
+    return view
+
+
+def look_at_rotation(eye, target, up) -> np.ndarray:
+    """The (3, 3) rotation of gluLookAt: rows s, u, -f. Applied to eye-relative points (p - eye)."""
+    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
+    f = target - eye
+    f = f / np.linalg.norm(f)
+    s = np.cross(f, up)
+    s = s / np.linalg.norm(s)
+    u = np.cross(s, f)
+    return np.array([s, u, -f])
+
+
+def perspective(fov_y: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """gluPerspective(fov_y degrees, aspect, near, far) as a (4, 4) float64 matrix (eye -> clip space)."""
+    f = 1.0 / np.tan(np.radians(fov_y) / 2.0)
+    return np.array([
+        [f / aspect, 0.0, 0.0, 0.0],
+        [0.0, f, 0.0, 0.0],
+        [0.0, 0.0, (far + near) / (near - far), 2.0 * far * near / (near - far)],
+        [0.0, 0.0, -1.0, 0.0],
+    ])
+
+
+# --------------------------------------------------------------------------------------------------------
+# Geometry: all triangles of the scene in one set of arrays
+
+
+@dataclass(frozen=True)
+class _Triangles:
+    """Every triangle of the scene, numbered across meshes in file order (T triangles).
+
+    positions: (T, 3, 3) world positions relative to the eye; normals: (T, 3, 3) world vertex normals, unit,
+    with "no direction" already replaced by the face normal; face_normals: (T, 3) world, unit or zero
+    (degenerate); clip: (T, 3, 4) clip coordinates; material: (T,) index into `materials`.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    face_normals: np.ndarray
+    clip: np.ndarray
+    material: np.ndarray
+    materials: tuple[Material, ...]
+
+
+def _normalize_rows(vectors: np.ndarray) -> np.ndarray:
+    """Unit vectors along the last axis; exactly-zero vectors stay zero (they mean "no direction")."""
+    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.divide(vectors, length, out=np.zeros_like(vectors), where=length > 0)
+
+
+def _prepare(scene: Scene) -> _Triangles:
+    """Transform every mesh to eye-relative world space and clip space (float64)."""
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    cam = scene.camera
+    width, height = scene.output.width, scene.output.height
+    view_rotation = look_at_rotation(cam.eye, cam.target, cam.up)
+    projection = perspective(cam.fov_y, width / height, cam.near, cam.far)
+
+    positions, normals, face_normals, materials_idx = [], [], [], []
+    for index, mesh in enumerate(scene.meshes):
+        linear = np.asarray(mesh.matrix, dtype=np.float64)[:3, :3]
+        # Subtract the eye from the translation before adding to the (small) object coordinates: a mesh and
+        # camera both 1e5 from the origin then lose no more precision than a scene at the origin.
+        offset = np.asarray(mesh.matrix, dtype=np.float64)[:3, 3] - eye
+        normal_matrix = np.linalg.inv(linear).T
+        faces = np.asarray(mesh.faces, dtype=np.int64)
+        world = np.asarray(mesh.positions, dtype=np.float64) @ linear.T + offset
+        vertex_n = _normalize_rows(np.asarray(mesh.vertex_normals, dtype=np.float64) @ normal_matrix.T)
+        face_n = _normalize_rows(np.asarray(mesh.face_normals, dtype=np.float64) @ normal_matrix.T)
+        corner_n = vertex_n[faces]                                  # (F, 3, 3)
+        # Vertex normal with no direction: use the face normal of the triangle being drawn.
+        no_direction = ~np.any(corner_n != 0.0, axis=-1)
+        corner_n = np.where(no_direction[..., None], face_n[:, None, :], corner_n)
+        positions.append(world[faces])
+        normals.append(corner_n)
+        face_normals.append(face_n)
+        materials_idx.append(np.full(len(faces), index, dtype=np.int64))
+
+    positions = np.concatenate(positions) if positions else np.zeros((0, 3, 3))
+    eye_space = positions @ view_rotation.T                         # eye-relative, so no translation
+    homogeneous = np.concatenate([eye_space, np.ones(eye_space.shape[:-1] + (1,))], axis=-1)
+    clip = homogeneous @ projection.T
+    return _Triangles(
+        positions=positions,
+        normals=np.concatenate(normals) if normals else np.zeros((0, 3, 3)),
+        face_normals=np.concatenate(face_normals) if face_normals else np.zeros((0, 3)),
+        clip=clip,
+        material=np.concatenate(materials_idx) if materials_idx else np.zeros(0, dtype=np.int64),
+        materials=tuple(mesh.material for mesh in scene.meshes),
+    )
+
+
+# --------------------------------------------------------------------------------------------------------
+# Clipping
+
+
+def _clip_planes(width: int, height: int) -> list[np.ndarray]:
+    """Clip-space planes as 4-vectors c with "inside" meaning c . (x, y, z, w) >= 0.
+
+    The near plane (z >= -w) is the one the spec asks for. The four guard-band planes lie 2^20 px from the
+    image centre, far outside any image (<= 16384 px): no pixel centre lies on them, so they change no
+    coverage; they only keep snapped coordinates small enough for exact int64 edge functions.
+    """
+    gx = 2.0 * GUARD_PX / width      # NDC half-width of the guard band in x
+    gy = 2.0 * GUARD_PX / height
+    return [
+        np.array([0.0, 0.0, 1.0, 1.0]),     # near: z + w >= 0
+        np.array([-1.0, 0.0, 0.0, gx]),     # x <= gx w
+        np.array([1.0, 0.0, 0.0, gx]),      # x >= -gx w
+        np.array([0.0, -1.0, 0.0, gy]),     # y <= gy w
+        np.array([0.0, 1.0, 0.0, gy]),      # y >= -gy w
+    ]
+
+
+def _clip_polygon(clip: np.ndarray, planes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Clip a triangle (3, 4 clip coords) against `planes` (Sutherland-Hodgman).
+
+    Returns (vertices (K, 4), barycentrics (K, 3) in the original triangle), K = 0 or >= 3, in the
+    triangle's own winding order. A new vertex is always computed from the inside endpoint toward the outside
+    one, so the two triangles sharing an edge produce the bit-identical vertex on it (no crack, no overlap).
+    """
+    vertices = list(clip)
+    barys = list(np.eye(3))
+    for plane in planes:
+        if not vertices:
+            break
+        distances = [float(plane @ v) for v in vertices]
+        if min(distances) >= 0.0:
+            continue                              # wholly inside this plane: nothing to do
+        out_v, out_b = [], []
+        for k in range(len(vertices)):
+            a, b = k, (k + 1) % len(vertices)
+            da, db = distances[a], distances[b]
+            if da >= 0.0:
+                out_v.append(vertices[a])
+                out_b.append(barys[a])
+            if (da >= 0.0) != (db >= 0.0):
+                inside, outside = (a, b) if da >= 0.0 else (b, a)
+                di, do = distances[inside], distances[outside]
+                t = di / (di - do)
+                out_v.append(vertices[inside] + t * (vertices[outside] - vertices[inside]))
+                out_b.append(barys[inside] + t * (barys[outside] - barys[inside]))
+        vertices, barys = out_v, out_b
+    if len(vertices) < 3:
+        return np.zeros((0, 4)), np.zeros((0, 3))
+    return np.array(vertices), np.array(barys)
+
+
+# --------------------------------------------------------------------------------------------------------
+# Rasterization
+
+
+def _to_window(clip: np.ndarray, width: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Clip coords (K, 4) -> (snapped integer x, y in 1/256 px with y down (K, 2) int64, window z (K,), w (K,)).
+
+    NDC x = -1 is the left edge, y = +1 the top edge; window z = (z_ndc + 1) / 2.
+    """
+    w = clip[:, 3]
+    ndc = clip[:, :3] / w[:, None]
+    x = (ndc[:, 0] + 1.0) * 0.5 * width
+    y = (1.0 - ndc[:, 1]) * 0.5 * height
+    snapped = np.stack([np.round(x * SUBPIXEL), np.round(y * SUBPIXEL)], axis=-1).astype(np.int64)
+    return snapped, (ndc[:, 2] + 1.0) * 0.5, w
+
+
+def _signed_area2(points: np.ndarray) -> int:
+    """Twice the signed area of a polygon of snapped points (K, 2), exactly (Python ints).
+
+    Positive = counter-clockwise as seen on screen (with y up, as OpenGL's window coordinates) = front-facing.
+    With y down this is the opposite sign of `_edge`'s area: `_rasterize_triangle` takes its vertices in the
+    order that makes `_edge` positive inside, so front-facing pieces are handed to it reversed.
+    """
+    pts = [(int(x), int(y)) for x, y in points]
+    total = 0
+    for k in range(len(pts)):
+        (ax, ay), (bx, by) = pts[k], pts[(k + 1) % len(pts)]
+        total += ax * by - bx * ay
+    return -total
+
+
+def _edge(a, b, px, py):
+    """Edge function of a -> b at (px, py) (int64): the cross product (b - a) x (p - a) in y-down window
+    coordinates, positive for points to the right of a -> b as seen on screen."""
+    return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+
+
+def _is_top_left(a, b) -> bool:
+    """Top-left rule for an edge a -> b of a triangle whose inside is where `_edge` >= 0 (y grows down).
+
+    A top edge is horizontal with the inside below it, so it runs in +x; a left edge has the inside to its
+    right, so it runs up the screen (-y). Pixel centres exactly on such an edge are covered; on any other
+    edge they are not, so a shared edge covers each pixel once.
+    """
+    dx, dy = int(b[0] - a[0]), int(b[1] - a[1])
+    return (dy == 0 and dx > 0) or dy < 0
+
+
+@dataclass(frozen=True)
+class _Fragments:
+    """The pixels one sub-triangle covers: flat pixel indices (N,), window depth (N,), barycentrics in
+    the original triangle, perspective-correct (N, 3)."""
+
+    pixels: np.ndarray
+    depth: np.ndarray
+    barycentrics: np.ndarray
+
+
+def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.ndarray,
+                        width: int, height: int) -> Iterator[_Fragments]:
+    """Cover one sub-triangle: snapped xy (3, 2) int64, ordered so that `_edge(xy0, xy1, xy2) > 0`.
+
+    Yields fragments in row chunks (bounded memory for huge bounding boxes). z: window z, w: clip w,
+    bary: (3, 3) barycentrics of the three vertices in the original triangle.
+    """
+    area = int(_edge(xy[0], xy[1], int(xy[2][0]), int(xy[2][1])))
+    # Pixel centres are at (i + 1/2) px = 256 i + 128 in snapped units: the bounding box in pixel indices.
+    half = SUBPIXEL // 2
+    i_lo = max(0, -((half - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - 128) / 256)
+    i_hi = min(width - 1, (int(xy[:, 0].max()) - half) // SUBPIXEL)
+    j_lo = max(0, -((half - int(xy[:, 1].min())) // SUBPIXEL))
+    j_hi = min(height - 1, (int(xy[:, 1].max()) - half) // SUBPIXEL)
+    if i_lo > i_hi or j_lo > j_hi:
+        return
+    # Opposite edges: lambda_k is the edge function of the edge not touching vertex k.
+    edges = [(xy[1], xy[2]), (xy[2], xy[0]), (xy[0], xy[1])]
+    bias = [0 if _is_top_left(a, b) else -1 for a, b in edges]     # E + bias >= 0  <=>  covered
+    cols = np.arange(i_lo, i_hi + 1, dtype=np.int64)
+    rows_per_chunk = max(1, CHUNK_PIXELS // len(cols))
+    for j0 in range(j_lo, j_hi + 1, rows_per_chunk):
+        rows = np.arange(j0, min(j_hi, j0 + rows_per_chunk - 1) + 1, dtype=np.int64)
+        py, px = np.meshgrid(rows * SUBPIXEL + half, cols * SUBPIXEL + half, indexing="ij")
+        e = [_edge(a, b, px, py) for a, b in edges]
+        inside = (e[0] + bias[0] >= 0) & (e[1] + bias[1] >= 0) & (e[2] + bias[2] >= 0)
+        if not inside.any():
+            continue
+        lam = np.stack([ek[inside] for ek in e], axis=-1).astype(np.float64) / float(area)
+        depth = lam @ z                               # window z is affine in screen space
+        # Perspective-correct: interpolate attribute / w and 1 / w, then divide.
+        weights = lam / w
+        weights /= weights.sum(axis=-1, keepdims=True)
+        flat = (py[inside] // SUBPIXEL) * width + (px[inside] // SUBPIXEL)
+        yield _Fragments(pixels=flat, depth=depth, barycentrics=weights @ bary)
+
+
+def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height: int,
+                        cull_back: bool) -> Iterator[_Fragments]:
+    """All fragments of triangle `index`: clip, cull by the (clipped) polygon's screen area, fan, raster."""
+    if not np.any(tris.face_normals[index] != 0.0):
+        return                                        # zero area in space: covers nothing
+    vertices, barys = _clip_polygon(tris.clip[index], planes)
+    if len(vertices) == 0:
+        return
+    xy, z, w = _to_window(vertices, width, height)
+    area = _signed_area2(xy)
+    if area == 0 or (cull_back and area < 0):
+        return                                        # degenerate on screen, or back-facing (clockwise)
+    for k in range(1, len(xy) - 1):
+        fan = [0, k, k + 1]
+        sub_xy = xy[fan]
+        sub_area = _signed_area2(sub_xy)
+        # A fan piece whose snapped orientation disagrees with the whole polygon's (a sliver folded over by
+        # snapping) is skipped: drawing it would cover pixels twice. Zero-area pieces cover nothing.
+        if sub_area == 0 or (sub_area > 0) != (area > 0):
+            continue
+        if area > 0:
+            fan = [0, k + 1, k]                       # front-facing: reverse so `_edge` is positive inside
+        yield from _rasterize_triangle(xy[fan], z[fan], w[fan], barys[fan], width, height)
+
+
+def _all_fragments(scene: Scene, tris: _Triangles) -> Iterator[tuple[int, _Fragments]]:
+    """(triangle index, fragments) in triangle order, fragments beyond the far plane (window z > 1) dropped."""
+    width, height = scene.output.width, scene.output.height
+    planes = _clip_planes(width, height)
+    cull_back = scene.shading.cull == "back"
+    for index in range(len(tris.clip)):
+        for frags in _triangle_fragments(tris, index, planes, width, height, cull_back):
+            keep = frags.depth <= 1.0
+            if keep.all():
+                yield index, frags
+            elif keep.any():
+                yield index, _Fragments(frags.pixels[keep], frags.depth[keep], frags.barycentrics[keep])
+
+
+@dataclass(frozen=True)
+class Visibility:
+    """The visibility buffer of a scene.
+
+    triangle: (H, W) int64, the visible triangle's index across meshes in file order, -1 where uncovered;
+    barycentrics: (H, W, 3) float64, perspective-correct, in the original (unclipped) triangle;
+    depth: (H, W) float64 window z (0 at near, 1 at far), +inf where uncovered.
+    """
+
+    triangle: np.ndarray
+    barycentrics: np.ndarray
+    depth: np.ndarray
+
+
+def rasterize_reference(scene: Scene) -> Visibility:
+    """Rasterize with the depth test: nearest window z wins, the lower triangle index wins exact ties."""
+    return _rasterize(scene, _prepare(scene))
+
+
+def _rasterize(scene: Scene, tris: _Triangles) -> Visibility:
+    width, height = scene.output.width, scene.output.height
+    depth = np.full(width * height, np.inf)
+    triangle = np.full(width * height, -1, dtype=np.int64)
+    barycentrics = np.zeros((width * height, 3))
+    for index, frags in _all_fragments(scene, tris):
+        # Strictly nearer only: triangles come in index order, so on an exact tie the earlier (lower) one stays.
+        # Sub-triangles of one clipped polygon never share a pixel (top-left rule), so no self-ties.
+        wins = frags.depth < depth[frags.pixels]
+        pixels = frags.pixels[wins]
+        depth[pixels] = frags.depth[wins]
+        triangle[pixels] = index
+        barycentrics[pixels] = frags.barycentrics[wins]
+    return Visibility(triangle.reshape(height, width), barycentrics.reshape(height, width, 3),
+                      depth.reshape(height, width))
+
+
+def coverage_reference(scene: Scene) -> np.ndarray:
+    """(H, W) int64: how many triangles cover each pixel centre, with no depth test (after clipping,
+    culling and the far plane). On a closed fan or a shared edge the top-left rule makes every count 0 or 1."""
+    width, height = scene.output.width, scene.output.height
+    counts = np.zeros(width * height, dtype=np.int64)
+    for _, frags in _all_fragments(scene, _prepare(scene)):
+        np.add.at(counts, frags.pixels, 1)
+    return counts.reshape(height, width)
+
+
+# --------------------------------------------------------------------------------------------------------
+# Lighting
+
+
+def lighting(p: np.ndarray, n: np.ndarray, v: np.ndarray, material: Material, lights, model: str) -> np.ndarray:
+    """The spec's equations, summed over the lights, per colour channel; NOT clamped.
+
+    p: (N, 3) surface points relative to the eye; n: (N, 3) normals (unit, or as interpolated when not
+    renormalized); v: (N, 3) unit vectors from the point to the eye; lights: `Light`s whose positions are
+    already eye-relative; model: "phong" | "blinn-phong". Returns (N, 3) float64.
+    """
+    ka, kd, ks = (np.asarray(k, dtype=np.float64) for k in (material.ka, material.kd, material.ks))
+    total = np.zeros((len(p), 3))
+    for light in lights:
+        if light.type == "ambient":
+            total += ka * np.asarray(light.color, dtype=np.float64)
+            continue
+        if light.type == "point":
+            to_light = np.asarray(light.position, dtype=np.float64) - p
+            d = np.linalg.norm(to_light, axis=-1)
+            # Light on the surface point (d = 0): no direction, so it contributes nothing (att = 0 there).
+            lit = d > 0
+            l = np.divide(to_light, d[:, None], out=np.zeros_like(to_light), where=lit[:, None])
+            a, b, c = light.attenuation
+            att = np.where(lit, 1.0 / np.where(lit, a + b * d + c * d * d, 1.0), 0.0)
+        else:  # directional: direction points toward the light, no attenuation
+            direction = np.asarray(light.direction, dtype=np.float64)
+            l = np.broadcast_to(direction / np.linalg.norm(direction), p.shape)
+            att = np.ones(len(p))
+        l_dot_n = np.einsum("ij,ij->i", l, n)
+        diffuse = kd * np.maximum(l_dot_n, 0.0)[:, None] * np.asarray(light.diffuse, dtype=np.float64)
+        if model == "phong":
+            r = 2.0 * l_dot_n[:, None] * n - l
+            base = np.maximum(np.einsum("ij,ij->i", r, v), 0.0)
+            power = base ** material.shininess            # 0 ** 0 == 1: alpha = 0 gives power 1
+        else:  # blinn-phong
+            l_plus_v = l + v
+            length = np.linalg.norm(l_plus_v, axis=-1)
+            h = np.divide(l_plus_v, length[:, None], out=np.zeros_like(l_plus_v), where=length[:, None] > 0)
+            power = np.maximum(np.einsum("ij,ij->i", n, h), 0.0) ** material.blinn_shininess
+            power = np.where(length > 0, power, 0.0)      # |l + v| = 0: no half vector, no highlight
+        power = np.where(l_dot_n > 0, power, 0.0)         # light behind the surface: no highlight
+        specular = ks * power[:, None] * np.asarray(light.specular, dtype=np.float64)
+        total += att[:, None] * (diffuse + specular)
+    return total
+
+
+def _eye_relative_lights(scene: Scene) -> tuple[Light, ...]:
+    """The scene's lights with point-light positions relative to the eye (as the geometry is)."""
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    return tuple(replace(light, position=tuple(np.asarray(light.position, dtype=np.float64) - eye))
+                 if light.type == "point" else light for light in scene.lights)
+
+
+def _to_eye(p: np.ndarray) -> np.ndarray:
+    """Unit vectors from eye-relative points toward the eye (the origin); zero at the eye itself."""
+    return _normalize_rows(-p)
+
+
+def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
+           renormalize: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Colours of the covered pixels: (flat pixel indices (N,), colours (N, 3) clamped to [0, 1])."""
+    triangle = vis.triangle.ravel()
+    pixels = np.flatnonzero(triangle >= 0)
+    colours = np.zeros((len(pixels), 3))
+    if len(pixels) == 0:
+        return pixels, colours
+    tri_of_pixel = triangle[pixels]
+    bary = vis.barycentrics.reshape(-1, 3)[pixels]
+    for m, material in enumerate(tris.materials):
+        here = tris.material[tri_of_pixel] == m
+        if not here.any():
+            continue
+        t = tri_of_pixel[here]
+        b = bary[here]
+        if method == "flat":
+            # One colour per triangle: lit at its own (unclipped) centroid with its face normal.
+            used = np.unique(t)
+            centroid = tris.positions[used].mean(axis=1)
+            per_tri = np.clip(lighting(centroid, tris.face_normals[used], _to_eye(centroid), material,
+                                       lights, model), 0.0, 1.0)
+            colours[here] = per_tri[np.searchsorted(used, t)]
+        elif method == "gouraud":
+            # Lit at the three vertices, clamped there (fixed-function GL), then interpolated.
+            used = np.unique(t)
+            corners_p = tris.positions[used].reshape(-1, 3)
+            corners_n = tris.normals[used].reshape(-1, 3)
+            corner_colour = np.clip(lighting(corners_p, corners_n, _to_eye(corners_p), material, lights,
+                                             model), 0.0, 1.0).reshape(-1, 3, 3)
+            c = corner_colour[np.searchsorted(used, t)]                  # (N, 3 corners, 3 channels)
+            colours[here] = np.clip(np.einsum("nk,nkc->nc", b, c), 0.0, 1.0)
+        else:  # phong: interpolate position and normal, light per fragment
+            p = np.einsum("nk,nkc->nc", b, tris.positions[t])
+            n = np.einsum("nk,nkc->nc", b, tris.normals[t])
+            length = np.linalg.norm(n, axis=-1, keepdims=True)
+            if renormalize:
+                n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+            # Zero-length interpolated normal: fall back to the face normal of the triangle drawn.
+            n = np.where(length > 0, n, tris.face_normals[t])
+            colours[here] = np.clip(lighting(p, n, _to_eye(p), material, lights, model), 0.0, 1.0)
+    return pixels, colours
+
+
+def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optional[str] = None,
+                     renormalize: Optional[bool] = None) -> np.ndarray:
+    """Render `scene` in float64 NumPy: (height, width, 3) float64 linear RGB in [0, 1].
+
+    method ("flat" | "gouraud" | "phong"), model ("phong" | "blinn-phong") and renormalize override the
+    scene's `[shading]` values; None keeps them. Uncovered pixels are `output.background`.
+    """
+    method = scene.shading.method if method is None else method
+    model = scene.shading.model if model is None else model
+    renormalize = scene.shading.renormalize if renormalize is None else renormalize
+    if method not in METHODS:
+        raise SceneError(f"{scene.name}: option method: expected one of {', '.join(METHODS)}, got {method!r}")
+    if model not in MODELS:
+        raise SceneError(f"{scene.name}: option model: expected one of {', '.join(MODELS)}, got {model!r}")
+
+    width, height = scene.output.width, scene.output.height
+    tris = _prepare(scene)
+    vis = _rasterize(scene, tris)
+    image = np.empty((width * height, 3))
+    image[:] = np.asarray(scene.output.background, dtype=np.float64)
+    pixels, colours = _shade(tris, vis, _eye_relative_lights(scene), method, model, bool(renormalize))
+    image[pixels] = colours
+    return image.reshape(height, width, 3)

@@ -1,0 +1,125 @@
+"""The validated scene: what every later stage trusts.
+
+A `Scene` is built by `clshade.scenefile.load_scene` (from TOML) or directly by code (the built-in default
+scene). All geometry is float64 on the host; the pipeline converts to float32 relative to the eye.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal, Optional
+
+import numpy as np
+
+Vec3 = tuple[float, float, float]
+
+METHODS = ("flat", "gouraud", "phong")
+MODELS = ("phong", "blinn-phong")
+CULLS = ("none", "back")
+PRECISIONS = ("float32", "float64")
+MATHS = ("precise", "fast")
+KERNELS = ("specialized", "generic")
+
+
+@dataclass(frozen=True)
+class Output:
+    width: int
+    height: int
+    background: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """gluLookAt(eye, target, up) then gluPerspective(fov_y degrees, width / height, near, far)."""
+
+    eye: Vec3
+    target: Vec3
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov_y: float = 45.0
+    near: float = 0.1
+    far: float = 100.0
+
+
+@dataclass(frozen=True)
+class Shading:
+    method: Literal["flat", "gouraud", "phong"] = "phong"
+    model: Literal["phong", "blinn-phong"] = "phong"
+    cull: Literal["none", "back"] = "none"
+    precision: Literal["float32", "float64"] = "float32"
+    math: Literal["precise", "fast"] = "precise"
+    renormalize: bool = True
+    kernels: Literal["specialized", "generic"] = "specialized"
+
+
+@dataclass(frozen=True)
+class Material:
+    ka: Vec3 = (0.1, 0.1, 0.1)
+    kd: Vec3 = (0.8, 0.8, 0.8)
+    ks: Vec3 = (0.5, 0.5, 0.5)
+    shininess: float = 32.0          # alpha, Phong model
+    blinn_shininess: float = 128.0   # beta, Blinn-Phong model (the loader defaults it to 4 * shininess)
+
+
+@dataclass(frozen=True)
+class Light:
+    """One light. `diffuse` and `specular` are I_d and I_s (both `color` unless given); ambient uses `color`.
+
+    position: world-space point (type "point"); direction: world-space vector toward the light, not
+    normalized (type "directional"); attenuation (a, b, c) of 1 / (a + b d + c d^2) (type "point").
+    """
+
+    type: Literal["ambient", "point", "directional"]
+    color: Vec3 = (1.0, 1.0, 1.0)
+    diffuse: Vec3 = (1.0, 1.0, 1.0)
+    specular: Vec3 = (1.0, 1.0, 1.0)
+    position: Optional[Vec3] = None
+    direction: Optional[Vec3] = None
+    attenuation: Vec3 = (1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A triangle mesh ready to draw, in object space (after `fit`, before `matrix`).
+
+    positions: (V, 3) float64; faces: (F, 3) int64, each index < V;
+    vertex_normals: (V, 3) float64, unit length or exactly zero ("no direction": the face normal is used);
+    face_normals: (F, 3) float64, normalize((p1 - p0) x (p2 - p0)), exactly zero for degenerate faces;
+    matrix: (4, 4) float64 model matrix (affine, invertible), column vectors.
+    `normals="face"` meshes are unwelded by the loader (three vertices per face carrying its normal).
+    """
+
+    name: str
+    positions: np.ndarray
+    faces: np.ndarray
+    vertex_normals: np.ndarray
+    face_normals: np.ndarray
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(4))
+    material: Material = field(default_factory=Material)
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    output: Output
+    camera: Camera
+    meshes: tuple[Mesh, ...]
+    lights: tuple[Light, ...] = ()
+    shading: Shading = field(default_factory=Shading)
+    path: Optional[Path] = None   # the scene file, for messages; None for scenes built in code
+
+    @property
+    def name(self) -> str:
+        return self.path.name if self.path is not None else "<scene>"
+
+    def with_options(self, *, size: Optional[tuple[int, int]] = None, **shading: object) -> "Scene":
+        """A copy with the output size and/or `[shading]` options replaced (None values are ignored)."""
+        from clshade.scenefile import validate_shading, validate_size  # validation lives at the edge
+
+        scene = self
+        if size is not None:
+            width, height = validate_size(self.name, size)
+            scene = replace(scene, output=replace(scene.output, width=width, height=height))
+        chosen = {k: v for k, v in shading.items() if v is not None}
+        if chosen:
+            scene = replace(scene, shading=validate_shading(self.name, {**self.shading.__dict__, **chosen},
+                                                             key_prefix="option "))
+        return scene

@@ -1,0 +1,444 @@
+"""Reading a scene file: TOML -> validated `Scene` (docs/scene-format.md describes the format).
+
+Validation happens here, once: every later stage trusts the Scene. Every problem is a `SceneError` whose message
+starts with the scene file's name and then names the key, e.g.
+`scene.toml: light[2].attenuation: expected 3 numbers, got 2`.
+"""
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import os
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from clshade.errors import SceneError
+from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, read_mesh_file
+from clshade.scene import (CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS, Camera, Light, Material, Mesh,
+                           Output, Scene, Shading, Vec3)
+
+MAX_SIDE = 16384          # output width and height, each 1 ..= MAX_SIDE
+MAX_PIXELS = 2 ** 26      # width * height
+MIN_UP_SINE = 1e-6        # |unit(up) x unit(target - eye)| must be at least this
+
+_TOP_KEYS = ("output", "camera", "shading", "mesh", "light")
+_OUTPUT_KEYS = ("width", "height", "background")
+_CAMERA_KEYS = ("eye", "target", "up", "fov_y", "near", "far")
+_SHADING_CHOICES = {"method": METHODS, "model": MODELS, "cull": CULLS, "precision": PRECISIONS, "math": MATHS,
+                    "kernels": KERNELS}
+_MESH_KEYS = ("path", "vertices", "faces", "vertex_normals", "normals", "fit", "matrix", "material")
+_INLINE_KEYS = ("vertices", "faces", "vertex_normals")
+_MATERIAL_KEYS = ("ka", "kd", "ks", "shininess", "blinn_shininess")
+_LIGHT_KEYS = {
+    "ambient": ("type", "color"),
+    "point": ("type", "position", "color", "diffuse", "specular", "attenuation"),
+    "directional": ("type", "direction", "color", "diffuse", "specular"),
+}
+_ANY_LIGHT_KEY = tuple(dict.fromkeys(key for keys in _LIGHT_KEYS.values() for key in keys))
+_LIGHT_ARTICLES = {"ambient": "an", "point": "a", "directional": "a"}
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+_SIZE_TEXT = re.compile(r"([0-9]+)[xX]([0-9]+)", re.ASCII)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Messages
+
+
+def _error(name: str, key: str, message: str) -> SceneError:
+    """The one message shape: `<scene file name>: <key path>: <what is wrong>`."""
+    return SceneError(f"{name}: {key}: {message}")
+
+
+def _clip(text: str, limit: int = 40) -> str:
+    """Long values (a fuzzer's, or a pasted array) are cut so a message stays one readable line."""
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _show(value: Any) -> str:
+    """A value as a message quotes it: TOML spelling for scalars, a summary for arrays and tables."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Real):
+        return _clip(repr(value))
+    if isinstance(value, str):
+        return _clip(json.dumps(value))
+    if isinstance(value, (list, tuple)):
+        return f"an array of {len(value)}"
+    if isinstance(value, dict):
+        return "a table"
+    return f"a {type(value).__name__}"
+
+
+def _key_text(key: Any) -> str:
+    """A key as TOML would write it: bare if it can be, quoted otherwise."""
+    if isinstance(key, str) and _BARE_KEY.fullmatch(key):
+        return key
+    return _clip(json.dumps(str(key)))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Typed readers: each checks one value and returns it as the Scene stores it.
+
+
+def _table(name: str, key: str, value: Any) -> dict:
+    if not isinstance(value, dict):
+        raise _error(name, key, f"expected a table, got {_show(value)}")
+    return value
+
+
+def _check_keys(name: str, prefix: str, table: dict, allowed: Sequence[str]) -> None:
+    """Unknown keys are errors (a typo must not silently fall back to a default)."""
+    for key in table:
+        if key not in allowed:
+            raise _error(name, prefix + _key_text(key), "unknown key")
+
+
+def _required(name: str, prefix: str, table: dict, field: str) -> Any:
+    if field not in table:
+        raise _error(name, prefix + field, "required key missing")
+    return table[field]
+
+
+def _is_number(value: Any) -> bool:
+    # bool is an int subclass in Python, but the contract says booleans are not numbers.
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _number(name: str, key: str, value: Any) -> float:
+    """A finite number (integers accepted) as a float."""
+    if not _is_number(value):
+        raise _error(name, key, f"expected a number, got {_show(value)}")
+    try:
+        number = float(value)
+    except OverflowError:   # an integer beyond float64's range
+        raise _error(name, key, f"out of float64's range, got {_show(value)}") from None
+    if not math.isfinite(number):
+        raise _error(name, key, f"must be finite, got {_show(value)}")
+    return number
+
+
+def _nonnegative(name: str, key: str, value: Any) -> float:
+    number = _number(name, key, value)
+    if number < 0:
+        raise _error(name, key, f"must be >= 0, got {_show(value)}")
+    return number
+
+
+def _integer(name: str, key: str, value: Any) -> int:
+    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
+        raise _error(name, key, f"expected an integer, got {_show(value)}")
+    return int(value)
+
+
+def _boolean(name: str, key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise _error(name, key, f"expected true or false, got {_show(value)}")
+    return value
+
+
+def _choice(name: str, key: str, value: Any, choices: Sequence[str]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        listed = ", ".join(f'"{choice}"' for choice in choices)
+        raise _error(name, key, f"expected one of {listed}, got {_show(value)}")
+    return value
+
+
+def _array(name: str, key: str, value: Any, what: str) -> Sequence[Any]:
+    if not isinstance(value, (list, tuple)):
+        raise _error(name, key, f"expected an array of {what}, got {_show(value)}")
+    return value
+
+
+def _vec3(name: str, key: str, value: Any) -> Vec3:
+    """Three finite numbers."""
+    items = _array(name, key, value, "3 numbers")
+    if len(items) != 3:
+        raise _error(name, key, f"expected 3 numbers, got {len(items)}")
+    x, y, z = (_number(name, f"{key}[{i}]", item) for i, item in enumerate(items))
+    return (x, y, z)
+
+
+def _nonnegative_vec3(name: str, key: str, value: Any) -> Vec3:
+    """Three numbers >= 0: a linear RGB colour or reflectance (which may exceed 1), or attenuation a, b, c."""
+    vector = _vec3(name, key, value)
+    for i, component in enumerate(vector):
+        if component < 0:
+            raise _error(name, f"{key}[{i}]", f"must be >= 0, got {_show(value[i])}")
+    return vector
+
+
+def _nonzero(name: str, key: str, vector: Vec3) -> Vec3:
+    if vector == (0.0, 0.0, 0.0):
+        raise _error(name, key, "must not be zero")
+    return vector
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Public validators, shared with `Scene.with_options`
+
+
+def validate_size(scene_name: str, size: Any, key_prefix: str = "option ") -> tuple[int, int]:
+    """(width, height) in pixels: integers, each 1 ..= 16384, and width * height <= 2^26.
+
+    key_prefix names the keys in messages: "option " for a library/CLI option, "output." for the scene file.
+    """
+    if not isinstance(size, (list, tuple)) or len(size) != 2:
+        raise _error(scene_name, f"{key_prefix}size", f"expected (width, height), got {_show(size)}")
+    width_key, height_key = f"{key_prefix}width", f"{key_prefix}height"
+    width, height = _integer(scene_name, width_key, size[0]), _integer(scene_name, height_key, size[1])
+    for key, side in ((width_key, width), (height_key, height)):
+        if not 1 <= side <= MAX_SIDE:
+            raise _error(scene_name, key, f"must be in 1..{MAX_SIDE}, got {side}")
+    if width * height > MAX_PIXELS:
+        raise _error(scene_name, f"{width_key} * {height_key}",
+                     f"must be <= 2^26 = {MAX_PIXELS} pixels, got {width} * {height} = {width * height}")
+    return width, height
+
+
+def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.") -> Shading:
+    """A `Shading` from a table of option values (missing ones take their defaults).
+
+    key_prefix names the keys in messages: "shading." for the scene file, "option " for library/CLI options.
+    """
+    _check_keys(scene_name, key_prefix, table, (*_SHADING_CHOICES, "renormalize"))
+    values: dict[str, Any] = {field: _choice(scene_name, key_prefix + field, table[field], choices)
+                              for field, choices in _SHADING_CHOICES.items() if field in table}
+    if "renormalize" in table:
+        values["renormalize"] = _boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
+    return Shading(**values)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """A CLI size such as "640x480" -> (640, 480). Only the form is checked here; `validate_size` checks range."""
+    match = _SIZE_TEXT.fullmatch(text.strip()) if isinstance(text, str) else None
+    try:
+        if match is not None:
+            return int(match[1]), int(match[2])
+    except ValueError:   # more digits than int() converts: no size is that large anyway
+        pass
+    raise SceneError(f"--size: expected WIDTHxHEIGHT in pixels, such as 640x480, got {_show(text)}")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Sections
+
+
+def _output(name: str, table: dict) -> Output:
+    _check_keys(name, "output.", table, _OUTPUT_KEYS)
+    size = (_required(name, "output.", table, "width"), _required(name, "output.", table, "height"))
+    width, height = validate_size(name, size, key_prefix="output.")
+    if "background" not in table:
+        return Output(width, height)
+    background = _vec3(name, "output.background", table["background"])
+    for i, channel in enumerate(background):
+        if not 0.0 <= channel <= 1.0:
+            raise _error(name, f"output.background[{i}]", f"must be in [0, 1], got {_show(table['background'][i])}")
+    return Output(width, height, background)
+
+
+def _unit(vector: Sequence[float]) -> np.ndarray:
+    return normalize_rows(np.array([vector], dtype=np.float64))[0]
+
+
+def _camera(name: str, table: dict) -> Camera:
+    _check_keys(name, "camera.", table, _CAMERA_KEYS)
+    values: dict[str, Any] = {field: _vec3(name, f"camera.{field}", _required(name, "camera.", table, field))
+                              for field in ("eye", "target")}
+    if "up" in table:
+        values["up"] = _vec3(name, "camera.up", table["up"])
+    values.update({field: _number(name, f"camera.{field}", table[field])
+                   for field in ("fov_y", "near", "far") if field in table})
+    camera = Camera(**values)
+
+    if not 0.0 < camera.fov_y < 180.0:
+        raise _error(name, "camera.fov_y", f"must be in (0, 180) degrees, got {_show(table['fov_y'])}")
+    if not camera.near > 0.0:
+        raise _error(name, "camera.near", f"must be > 0, got {_show(table['near'])}")
+    if not camera.far > camera.near:
+        raise _error(name, "camera.far", f"must be > camera.near ({camera.near!r}), got {camera.far!r}")
+    if camera.eye == camera.target:
+        raise _error(name, "camera.target", "must differ from camera.eye")
+    view = np.subtract(camera.target, camera.eye)
+    if not np.isfinite(view).all():
+        raise _error(name, "camera.target", "target - eye overflows float64")
+    _nonzero(name, "camera.up", camera.up)
+    sine = float(np.linalg.norm(np.cross(_unit(camera.up), _unit(view))))
+    if not sine >= MIN_UP_SINE:
+        raise _error(name, "camera.up", f"parallel to target - eye "
+                                        f"(|unit(up) x unit(target - eye)| = {sine:.3g} < {MIN_UP_SINE:g})")
+    return camera
+
+
+def _light(name: str, index: int, value: Any) -> Light:
+    key = f"light[{index}]"
+    table = _table(name, key, value)
+    _check_keys(name, f"{key}.", table, _ANY_LIGHT_KEY)
+    kind = _choice(name, f"{key}.type", _required(name, f"{key}.", table, "type"), tuple(_LIGHT_KEYS))
+    for field in table:
+        if field not in _LIGHT_KEYS[kind]:
+            raise _error(name, f"{key}.{field}", f"not a key of {_LIGHT_ARTICLES[kind]} {kind} light")
+
+    color = _nonnegative_vec3(name, f"{key}.color", table["color"]) if "color" in table else (1.0, 1.0, 1.0)
+    values: dict[str, Any] = {"type": kind, "color": color, "diffuse": color, "specular": color}
+    values.update({field: _nonnegative_vec3(name, f"{key}.{field}", table[field])
+                   for field in ("diffuse", "specular") if field in table})
+    if kind == "point":
+        values["position"] = _vec3(name, f"{key}.position", _required(name, f"{key}.", table, "position"))
+        if "attenuation" in table:
+            attenuation = _nonnegative_vec3(name, f"{key}.attenuation", table["attenuation"])
+            if attenuation == (0.0, 0.0, 0.0):
+                raise _error(name, f"{key}.attenuation", "must not be all zero (att(d) would be infinite)")
+            values["attenuation"] = attenuation
+    elif kind == "directional":
+        direction = _vec3(name, f"{key}.direction", _required(name, f"{key}.", table, "direction"))
+        values["direction"] = _nonzero(name, f"{key}.direction", direction)
+    return Light(**values)
+
+
+def _material(name: str, key: str, value: Any) -> Material:
+    table = _table(name, key, value)
+    _check_keys(name, f"{key}.", table, _MATERIAL_KEYS)
+    values: dict[str, Any] = {field: _nonnegative_vec3(name, f"{key}.{field}", table[field])
+                              for field in ("ka", "kd", "ks") if field in table}
+    values.update({field: _nonnegative(name, f"{key}.{field}", table[field])
+                   for field in ("shininess", "blinn_shininess") if field in table})
+    if "blinn_shininess" not in values:
+        # The default beta = 4 alpha keeps Blinn-Phong's highlight about the size of Phong's.
+        beta = 4.0 * values.get("shininess", Material.shininess)
+        if not math.isfinite(beta):
+            raise _error(name, f"{key}.shininess",
+                         f"4 * shininess (the default blinn_shininess) overflows float64, got {table['shininess']!r}")
+        values["blinn_shininess"] = beta
+    return Material(**values)
+
+
+def _matrix(name: str, key: str, value: Any) -> np.ndarray:
+    """4 rows of 4 numbers, row-major, then the affine and conditioning checks."""
+    rows = _array(name, key, value, "4 rows of 4 numbers")
+    if len(rows) != 4:
+        raise _error(name, key, f"expected 4 rows of 4 numbers, got {len(rows)} rows")
+    matrix_rows = []
+    for i, row in enumerate(rows):
+        items = _array(name, f"{key}[{i}]", row, "4 numbers")
+        if len(items) != 4:
+            raise _error(name, f"{key}[{i}]", f"expected 4 numbers, got {len(items)}")
+        matrix_rows.append([_number(name, f"{key}[{i}][{j}]", item) for j, item in enumerate(items)])
+    return check_matrix(f"{name}: {key}", matrix_rows)
+
+
+def _rows(name: str, key: str, value: Any) -> list[Vec3]:
+    """An inline array of [x, y, z] rows (vertices or vertex normals)."""
+    items = _array(name, key, value, "[x, y, z] arrays")
+    return [_vec3(name, f"{key}[{i}]", row) for i, row in enumerate(items)]
+
+
+def _faces(name: str, key: str, value: Any, vertex_count: int) -> list[list[int]]:
+    """An inline array of [i, j, k] vertex-index triples, 0-based."""
+    items = _array(name, key, value, "[i, j, k] arrays")
+    if not items:
+        raise _error(name, key, "must have at least one face")
+    faces = []
+    for i, row in enumerate(items):
+        corners = _array(name, f"{key}[{i}]", row, "3 vertex indices")
+        if len(corners) != 3:
+            raise _error(name, f"{key}[{i}]", f"expected 3 vertex indices, got {len(corners)}")
+        face = [_integer(name, f"{key}[{i}][{j}]", corner) for j, corner in enumerate(corners)]
+        for j, index in enumerate(face):
+            if not 0 <= index < vertex_count:
+                raise _error(name, f"{key}[{i}][{j}]",
+                             f"vertex index {index} out of range for {vertex_count} vertices")
+        faces.append(face)
+    return faces
+
+
+def _mesh(name: str, base_dir: Path, index: int, value: Any) -> Mesh:
+    key = f"mesh[{index}]"
+    table = _table(name, key, value)
+    _check_keys(name, f"{key}.", table, _MESH_KEYS)
+    normals = _choice(name, f"{key}.normals", table.get("normals", "vertex"), NORMALS)
+    fit = _boolean(name, f"{key}.fit", table["fit"]) if "fit" in table else False
+    matrix = _matrix(name, f"{key}.matrix", table["matrix"]) if "matrix" in table else None
+    material = _material(name, f"{key}.material", table.get("material", {}))
+    where = f"{name}: {key}"
+    inline = [field for field in _INLINE_KEYS if field in table]
+
+    if "path" in table:
+        if inline:
+            raise _error(name, f"{key}.{inline[0]}", f"not allowed with {key}.path: give a path or inline data")
+        text = table["path"]
+        if not isinstance(text, str) or not text:
+            raise _error(name, f"{key}.path", f"expected a file name, got {_show(text)}")
+        arrays = read_mesh_file(base_dir / text, f"{name}: {key}.path: {text}", with_normals=normals == "file")
+        return make_mesh(text, arrays.positions, arrays.faces, normals=normals, vertex_normals=arrays.vertex_normals,
+                         matrix=matrix, material=material, fit=fit, where=where)
+
+    if not inline:
+        raise _error(name, f"{key}.path", "required key missing (or give vertices and faces inline)")
+    vertices = _rows(name, f"{key}.vertices", _required(name, f"{key}.", table, "vertices"))
+    faces = _faces(name, f"{key}.faces", _required(name, f"{key}.", table, "faces"), len(vertices))
+    vertex_normals: Optional[list[Vec3]] = None
+    if "vertex_normals" in table:
+        vertex_normals = _rows(name, f"{key}.vertex_normals", table["vertex_normals"])
+        if len(vertex_normals) != len(vertices):
+            raise _error(name, f"{key}.vertex_normals",
+                         f"expected {len(vertices)} normals (one per vertex), got {len(vertex_normals)}")
+    # make_mesh refuses vertex_normals without normals = "file", and requires them with it.
+    return make_mesh(key, vertices, faces, normals=normals, vertex_normals=vertex_normals, matrix=matrix,
+                     material=material, fit=fit, where=where)
+
+
+def _array_of_tables(name: str, key: str, value: Any) -> Sequence[Any]:
+    return _array(name, key, value, f"tables ([[{key}]])")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Entry points
+
+
+def scene_from_table(table: Any, path: str | os.PathLike[str]) -> Scene:
+    """A validated Scene from an already-parsed TOML document (a dict, as tomllib returns it).
+
+    path: the scene file the table came from (or would have): its name starts every message and mesh paths are
+    relative to its directory. Raises SceneError for any invalid input, and nothing else.
+    """
+    path = Path(path)
+    name = path.name or str(path)
+    if not isinstance(table, dict):
+        raise SceneError(f"{name}: expected a TOML document (a table), got {_show(table)}")
+    _check_keys(name, "", table, _TOP_KEYS)
+    # Cheap sections first, meshes (which may read large files) last.
+    output = _output(name, _table(name, "output", table.get("output", {})))
+    camera = _camera(name, _table(name, "camera", table.get("camera", {})))
+    shading = validate_shading(name, _table(name, "shading", table.get("shading", {})))
+    lights = tuple(_light(name, i, light)
+                   for i, light in enumerate(_array_of_tables(name, "light", table.get("light", []))))
+    mesh_tables = _array_of_tables(name, "mesh", _required(name, "", table, "mesh"))
+    if not mesh_tables:
+        raise _error(name, "mesh", "at least one [[mesh]] is required")
+    meshes = tuple(_mesh(name, path.parent, i, mesh) for i, mesh in enumerate(mesh_tables))
+    return Scene(output=output, camera=camera, meshes=meshes, lights=lights, shading=shading, path=path)
+
+
+def load_scene(path: str | os.PathLike[str]) -> Scene:
+    """Read and validate a scene file (TOML). Raises SceneError, and nothing else, for any bad input."""
+    path = Path(path)
+    name = path.name or str(path)
+    try:
+        data = path.read_bytes()
+    except (OSError, ValueError) as exc:   # ValueError: a path with a NUL byte
+        raise SceneError(f"{name}: cannot read scene file: {getattr(exc, 'strerror', None) or exc}") from exc
+    try:
+        table = tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{name}: invalid TOML: not UTF-8 text (byte {exc.start})") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{name}: invalid TOML: {exc}") from exc
+    except RecursionError as exc:   # tomllib parses nested arrays and inline tables recursively
+        raise SceneError(f"{name}: invalid TOML: nested too deeply") from exc
+    return scene_from_table(table, path)

@@ -1,0 +1,94 @@
+/* Homogeneous clipping of one triangle (Sutherland-Hodgman) against the near plane and a guard band.
+ * The guard band keeps snapped screen coordinates below 2^21 pixels, so that the raster stage's 64-bit edge
+ * functions cannot overflow; it lies far outside the image, so it never moves a covered pixel. Far and the
+ * image's sides are not clipped: the raster stage discards depth > 1 and scissors to the image. */
+#ifndef CLSHADE_CLIP_H
+#define CLSHADE_CLIP_H
+
+/* 3 vertices, each of 5 planes adds at most one */
+#define CLIP_MAX_VERTICES 8
+#define CLIP_PLANES 5
+
+typedef struct {
+    float4 pos[CLIP_MAX_VERTICES];    /* clip space */
+    float4 bary[CLIP_MAX_VERTICES];   /* barycentrics in the original triangle (.xyz) */
+    int count;
+} clip_polygon_t;
+
+/* Signed distance to plane `plane` (inside when >= 0). guard_x and guard_y are the band's half-widths in NDC. */
+inline float plane_distance(float4 c, int plane, float guard_x, float guard_y)
+{
+    switch (plane) {
+    case 0: return c.z + c.w;            /* near: z_ndc >= -1 */
+    case 1: return guard_x * c.w - c.x;
+    case 2: return guard_x * c.w + c.x;
+    case 3: return guard_y * c.w - c.y;
+    default: return guard_y * c.w + c.y;
+    }
+}
+
+/* Puts the crossing point exactly on the plane, so that a vertex made on the near plane has window depth 0
+ * exactly (never rejected as nearer than near by rounding). */
+inline float4 snap_to_plane(float4 c, int plane, float guard_x, float guard_y)
+{
+    switch (plane) {
+    case 0: c.z = -c.w; break;
+    case 1: c.x = guard_x * c.w; break;
+    case 2: c.x = -guard_x * c.w; break;
+    case 3: c.y = guard_y * c.w; break;
+    default: c.y = -guard_y * c.w; break;
+    }
+    return c;
+}
+
+inline int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
+{
+    for (int plane = 0; plane < CLIP_PLANES; ++plane)
+        for (int k = 0; k < 3; ++k)
+            if (!(plane_distance(c[k], plane, guard_x, guard_y) >= 0.0f))
+                return 0;
+    return 1;
+}
+
+/* The triangle's clipped polygon; count < 3 when nothing is left. */
+inline clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guard_y)
+{
+    clip_polygon_t poly;
+    poly.count = 3;
+    for (int k = 0; k < 3; ++k) {
+        poly.pos[k] = c[k];
+        poly.bary[k] = (float4)((float)(k == 0), (float)(k == 1), (float)(k == 2), 0.0f);
+    }
+    if (triangle_inside_all(c, guard_x, guard_y))
+        return poly;        /* the common case: nothing to clip */
+    for (int plane = 0; plane < CLIP_PLANES && poly.count >= 3; ++plane) {
+        clip_polygon_t out;
+        out.count = 0;
+        for (int k = 0; k < poly.count; ++k) {
+            int next = k + 1 == poly.count ? 0 : k + 1;
+            float d_a = plane_distance(poly.pos[k], plane, guard_x, guard_y);
+            float d_b = plane_distance(poly.pos[next], plane, guard_x, guard_y);
+            int in_a = d_a >= 0.0f, in_b = d_b >= 0.0f;
+            if (in_a) {
+                out.pos[out.count] = poly.pos[k];
+                out.bary[out.count] = poly.bary[k];
+                out.count++;
+            }
+            if (in_a != in_b) {
+                /* interpolate from the inside vertex, so that the two triangles sharing this edge make the
+                 * same crossing point whichever way round they list it: the clipped edge stays watertight */
+                int in = in_a ? k : next, out_v = in_a ? next : k;
+                float d_in = in_a ? d_a : d_b, d_out = in_a ? d_b : d_a;
+                float t = d_in / (d_in - d_out);
+                float4 p = poly.pos[in] + t * (poly.pos[out_v] - poly.pos[in]);
+                out.pos[out.count] = snap_to_plane(p, plane, guard_x, guard_y);
+                out.bary[out.count] = poly.bary[in] + t * (poly.bary[out_v] - poly.bary[in]);
+                out.count++;
+            }
+        }
+        poly = out;
+    }
+    return poly;
+}
+
+#endif

@@ -1,0 +1,56 @@
+/* Edge functions of a raster_tri_t, exact in 64-bit integers on the 1/256-pixel grid.
+ * E_k is the edge opposite vertex k; E_k(vertex k) = 2 * area > 0 and E_0 + E_1 + E_2 = 2 * area everywhere. */
+#ifndef CLSHADE_RASTER_TRI_H
+#define CLSHADE_RASTER_TRI_H
+
+#include "types.h"
+
+/* Pixel (i, j) samples its centre, (256 i + 128, 256 j + 128) on the grid. */
+#define PIXEL_CENTER(i) (256L * (i) + 128L)
+
+/* The first and last pixel index whose centre lies in [lo, hi] (grid units), clamped to [0, size - 1]. Written
+ * without shifting negative numbers, whose right shift C leaves implementation-defined. */
+inline int first_center(int lo)
+{
+    return (max(lo, 0) + 127) >> 8;
+}
+
+inline int last_center(int hi, int size)
+{
+    return hi < 128 ? -1 : min(size - 1, (hi - 128) >> 8);
+}
+
+typedef struct {
+    long dx, dy;        /* edge vector b - a */
+    long ax, ay;        /* its start */
+    long bias;          /* 0 for a top or left edge, -1 otherwise: a centre exactly on the edge belongs only to
+                         * a top or left edge (y grows down), so shared edges are covered exactly once */
+} edge_t;
+
+inline edge_t make_edge(long ax, long ay, long bx, long by)
+{
+    edge_t e;
+    e.dx = bx - ax;
+    e.dy = by - ay;
+    e.ax = ax;
+    e.ay = ay;
+    /* interior is where E > 0; a left edge has it to the right (dE/dx = -dy > 0), a top edge below it */
+    int top_left = e.dy < 0 || (e.dy == 0 && e.dx > 0);
+    e.bias = top_left ? 0 : -1;
+    return e;
+}
+
+/* E(px, py) = dx (py - ay) - dy (px - ax), in grid units squared: |coordinates| < 2^29 keeps it below 2^61 */
+inline long edge_value(const edge_t *e, long px, long py)
+{
+    return e->dx * (py - e->ay) - e->dy * (px - e->ax);
+}
+
+inline void triangle_edges(const raster_tri_t *rt, edge_t e[3])
+{
+    e[0] = make_edge(rt->x.y, rt->y.y, rt->x.z, rt->y.z);
+    e[1] = make_edge(rt->x.z, rt->y.z, rt->x.x, rt->y.x);
+    e[2] = make_edge(rt->x.x, rt->y.x, rt->x.y, rt->y.y);
+}
+
+#endif

@@ -1,0 +1,23 @@
+"""Shared fixtures: every kernel test runs on every CPU OpenCL device found (PyPI's PoCL, and Debian's where
+installed), so the kernels are checked on each compiler."""
+import re
+
+import pytest
+
+from clshade.device import list_devices
+
+CPU_DEVICES = [info for info in list_devices() if info.is_cpu]
+
+
+
+
+def short_id(info) -> str:
+    version = re.search(r"PoCL [^ ]+", info.platform)
+    return f"{info.index}-{version.group(0).replace(' ', '') if version else info.name[:20]}"
+
+
+@pytest.fixture(params=CPU_DEVICES or [None], ids=[short_id(info) for info in CPU_DEVICES] or ["no-device"])
+def device(request):
+    if request.param is None:
+        pytest.fail("no OpenCL CPU device found: install pocl-binary-distribution")
+    return request.param
