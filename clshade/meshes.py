@@ -180,7 +180,8 @@ def _fit(where: str, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     half_extent = float(np.max(high * 0.5 - low * 0.5))
     if half_extent == 0.0:
         raise SceneError(f"{where}.fit: the vertices faces use are all at one point, so there is nothing to fit")
-    fitted = (positions - centre) / half_extent
+    with np.errstate(over="ignore", invalid="ignore"):   # checked just below
+        fitted = (positions - centre) / half_extent
     if not np.isfinite(fitted).all():
         # Only vertices no face uses can land here (used ones end in [-1, 1]).
         raise SceneError(f"{where}.fit: vertices that no face uses are too far away to scale")
@@ -260,7 +261,7 @@ def _instances_in_file_order(scene: trimesh.Scene, file_type: str) -> list[tuple
     trimesh 5.2.4 keeps the file's mesh (and primitive) order in `scene.geometry`, except for OBJ, whose
     sections it builds last first; its node graph lists glTF nodes last first (it walks them with a stack).
     So instances are ordered by their geometry's place in the file, then by node in file order.
-    Geometry that is not a triangle mesh (points, lines) is left out.
+    Geometry without triangles (points, lines, an empty mesh) is left out.
     """
     geometry_names = list(scene.geometry)
     if file_type == "obj":
@@ -269,14 +270,13 @@ def _instances_in_file_order(scene: trimesh.Scene, file_type: str) -> list[tuple
     nodes = list(reversed(scene.graph.nodes_geometry))
     instances = [scene.graph[node] for node in nodes]
     instances = [(transform, name) for transform, name in instances
-                 if isinstance(scene.geometry.get(name), trimesh.Trimesh)]
+                 if isinstance(scene.geometry.get(name), trimesh.Trimesh) and len(scene.geometry[name].faces)]
     instances.sort(key=lambda instance: rank[instance[1]])   # stable: ties keep node order
     return [(np.asarray(transform, dtype=np.float64), scene.geometry[name]) for transform, name in instances]
 
 
-def _load_trimesh_scene(path: Path, where: str) -> trimesh.Scene:
+def _load_trimesh_scene(path: Path, file_type: str, where: str) -> trimesh.Scene:
     """The file as a trimesh.Scene, loaded without any processing that would alter its geometry."""
-    file_type = trimesh.util.split_extension(path.name).lower()
     if file_type not in trimesh.available_formats():
         raise SceneError(f"{where}: not a mesh file type trimesh reads (.{file_type})")
     if path.is_dir():
@@ -308,8 +308,9 @@ def read_mesh_file(path: Path, where: str, *, with_normals: bool) -> MeshArrays:
     and materials are not used: one warning says so. where: message prefix, e.g.
     "scene.toml: mesh[0].path: bunny.obj".
     """
-    scene = _load_trimesh_scene(path, where)
-    instances = _instances_in_file_order(scene, trimesh.util.split_extension(path.name).lower())
+    file_type = trimesh.util.split_extension(path.name).lower()
+    scene = _load_trimesh_scene(path, file_type, where)
+    instances = _instances_in_file_order(scene, file_type)
     if not instances:
         raise SceneError(f"{where}: has no triangles")
 
@@ -317,11 +318,13 @@ def read_mesh_file(path: Path, where: str, *, with_normals: bool) -> MeshArrays:
     offset = 0
     for transform, geometry in instances:
         vertices = np.asarray(geometry.vertices, dtype=np.float64)
-        triangles = np.asarray(geometry.faces, dtype=np.int64).reshape(-1, 3)
+        # Checked per geometry: once offset, an index past its own vertices would land in the next geometry's.
+        triangles = _check_faces(where, np.asarray(geometry.faces).reshape(-1, 3), len(vertices))
         linear = transform[:3, :3]
         if np.linalg.det(linear) < 0:
             triangles = triangles[:, ::-1]
-        positions.append(vertices @ linear.T + transform[:3, 3])
+        with np.errstate(over="ignore", invalid="ignore"):   # _check_rows below refuses non-finite results
+            positions.append(vertices @ linear.T + transform[:3, 3])
         faces.append(triangles + offset)
         offset += len(vertices)
         unused |= _unused_visuals(geometry)
@@ -331,11 +334,10 @@ def read_mesh_file(path: Path, where: str, *, with_normals: bool) -> MeshArrays:
     if unused:
         warnings.warn(f"{where}: has {' and '.join(sorted(unused))}, which clshade does not use", stacklevel=2)
     all_positions = _check_rows(where, np.concatenate(positions))
-    all_faces = _check_faces(where, np.concatenate(faces), len(all_positions))
     all_normals = None
     if with_normals:
         all_normals = _check_vertex_normals(where, np.concatenate(normals), len(all_positions))
-    return MeshArrays(all_positions, all_faces, all_normals)
+    return MeshArrays(all_positions, np.concatenate(faces), all_normals)
 
 
 def _transformed_file_normals(where: str, geometry: trimesh.Trimesh, linear: np.ndarray) -> np.ndarray:

@@ -62,4 +62,5 @@ def torus_knot(p: int = 2, q: int = 3, segments: int = 256, sides: int = 16, rad
     angle = np.linspace(0.0, 2.0 * np.pi, sides, endpoint=False)
     ring = np.cos(angle)[None, :, None] * normal[:, None] + np.sin(angle)[None, :, None] * binormal[:, None]
     positions = (centre[:, None] + radius * ring).reshape(-1, 3)
-    return positions, grid_faces(segments, sides, wrap_cols=True, wrap_rows=True)
+    # the ring turns clockwise about the tangent, so the grid's winding is reversed to face outward
+    return positions, grid_faces(segments, sides, wrap_cols=True, wrap_rows=True)[:, ::-1]

@@ -180,16 +180,17 @@ def _nonzero(name: str, key: str, vector: Vec3) -> Vec3:
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# Public validators, shared with `Scene.with_options`
+# Public validators, also used by `Scene.with_options` and `Renderer.update`
 
 
-def validate_size(scene_name: str, size: Any, key_prefix: str = "option ") -> tuple[int, int]:
+def validate_size(scene_name: str, size: Any, key_prefix: str = "option size.") -> tuple[int, int]:
     """(width, height) in pixels: integers, each 1 ..= 16384, and width * height <= 2^26.
 
-    key_prefix names the keys in messages: "option " for a library/CLI option, "output." for the scene file.
+    key_prefix names the keys in messages: "option size." for the library/CLI size option (`option size.width`),
+    "output." for the scene file (`output.width`).
     """
     if not isinstance(size, (list, tuple)) or len(size) != 2:
-        raise _error(scene_name, f"{key_prefix}size", f"expected (width, height), got {_show(size)}")
+        raise _error(scene_name, key_prefix.rstrip("."), f"expected (width, height), got {_show(size)}")
     width_key, height_key = f"{key_prefix}width", f"{key_prefix}height"
     width, height = _integer(scene_name, width_key, size[0]), _integer(scene_name, height_key, size[1])
     for key, side in ((width_key, width), (height_key, height)):
@@ -212,6 +213,29 @@ def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.")
     if "renormalize" in table:
         values["renormalize"] = _boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
     return Shading(**values)
+
+
+def validate_camera(scene_name: str, camera: Any) -> Camera:
+    """A code-built `Camera` (e.g. for `Renderer.update`) checked by the scene file's rules."""
+    if not isinstance(camera, Camera):
+        raise _error(scene_name, "camera", f"expected a Camera, got {_show(camera)}")
+    return _camera(scene_name, dict(camera.__dict__))
+
+
+def validate_lights(scene_name: str, lights: Any) -> tuple[Light, ...]:
+    """Code-built `Light`s (e.g. for `Renderer.update`) checked by the scene file's rules.
+
+    A light's keys are those of its type; `position` or `direction` set on a light of another type is an error.
+    """
+    checked = []
+    for index, light in enumerate(_array(scene_name, "light", lights, "Lights")):
+        if not isinstance(light, Light):
+            raise _error(scene_name, f"light[{index}]", f"expected a Light, got {_show(light)}")
+        allowed = _LIGHT_KEYS.get(light.type, ()) if isinstance(light.type, str) else ()
+        table = {field: value for field, value in light.__dict__.items()
+                 if value is not None and (field in ("type", "position", "direction") or field in allowed)}
+        checked.append(_light(scene_name, index, table))
+    return tuple(checked)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -264,7 +288,8 @@ def _camera(name: str, table: dict) -> Camera:
         raise _error(name, "camera.far", f"must be > camera.near ({camera.near!r}), got {camera.far!r}")
     if camera.eye == camera.target:
         raise _error(name, "camera.target", "must differ from camera.eye")
-    view = np.subtract(camera.target, camera.eye)
+    with np.errstate(over="ignore"):   # checked just below
+        view = np.subtract(camera.target, camera.eye)
     if not np.isfinite(view).all():
         raise _error(name, "camera.target", "target - eye overflows float64")
     _nonzero(name, "camera.up", camera.up)

@@ -86,3 +86,11 @@ def test_devices_agree_within_float32_rounding():
         differs = np.abs(images[0] - other).max(axis=2) > 1e-4
         assert differs.mean() < 0.002     # edge pixels may flip where a centre sits within rounding of an edge
         assert compare(images[0], other).ssim > 0.9995
+
+
+@pytest.mark.parametrize("name", ["uv_sphere", "torus", "torus_knot"])
+def test_procedural_meshes_face_outward(name):
+    from clshade import procedural
+    positions, faces = getattr(procedural, name)()
+    a, b, c = (positions[faces[:, k]] for k in range(3))
+    assert np.einsum("ij,ij->i", a, np.cross(b, c)).sum() > 0   # positive enclosed volume: counter-clockwise

@@ -1,0 +1,5 @@
+import sys
+
+from clshade.cli import main
+
+sys.exit(main())
