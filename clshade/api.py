@@ -1,6 +1,7 @@
 """The one-call entry point."""
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Optional, Union
 
@@ -10,18 +11,33 @@ from clshade.pipeline import Renderer
 from clshade.scene import Scene
 from clshade.scenefile import load_scene
 
+log = logging.getLogger("clshade")
+
 
 def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = None, model: Optional[str] = None,
            size: Optional[tuple[int, int]] = None, dtype: type = np.float32, device: Optional[str] = None,
            cull: Optional[str] = None, precision: Optional[str] = None, math: Optional[str] = None,
-           renormalize: Optional[bool] = None, kernels: Optional[str] = None) -> np.ndarray:
+           renormalize: Optional[bool] = None, kernels: Optional[str] = None,
+           min_ssim: Optional[float] = None) -> np.ndarray:
     """Renders a scene (or a scene file) once.
 
     Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit values.
     size=(width, height) replaces the output size (fov_y stays, the aspect follows). The other keywords
     override the scene's `[shading]` table; None keeps the scene's value. device: see clshade.device.
+    min_ssim=S instead picks method, precision, math, renormalize and kernels: the fastest variant whose SSIM
+    against the accurate image meets S on a probe of this scene (clshade.choose; the choice is logged to the
+    "clshade" logger at INFO level).
     """
     scene = scene_or_path if isinstance(scene_or_path, Scene) else load_scene(scene_or_path)
     scene = scene.with_options(size=size, method=method, model=model, cull=cull, precision=precision, math=math,
                                renormalize=renormalize, kernels=kernels)
+    if min_ssim is not None:
+        given = [name for name, value in dict(method=method, precision=precision, math=math,
+                                              renormalize=renormalize, kernels=kernels).items() if value is not None]
+        if given:
+            raise ValueError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
+        from clshade.choose import choose_variant
+        choice = choose_variant(scene, min_ssim, device=device)
+        log.info(choice.describe())
+        scene = scene.with_options(**choice.chosen.options)
     return Renderer(scene, device=device).render(dtype=dtype)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import warnings
 from pathlib import Path
@@ -38,6 +39,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="renormalize interpolated normals per fragment (Phong shading)")
     render.add_argument("--kernels", choices=KERNELS)
     render.add_argument("--device", help="OpenCL device index or name part (see `clshade info`)")
+    render.add_argument("--min-ssim", type=float, metavar="S",
+                        help="choose the fastest variant whose SSIM against the accurate image meets S on this "
+                             "scene (instead of --method/--precision/--math/--renormalize/--kernels)")
 
     compare = commands.add_parser("compare", help="SSIM, PSNR and max abs error of two images (PNG or .npy)")
     compare.add_argument("a", type=Path)
@@ -58,8 +62,12 @@ def _render(args: argparse.Namespace) -> None:
         raise ClshadeError("render: nothing to write: give -o OUT.png and/or --npy OUT.npy")
     size = parse_size(args.size) if args.size is not None else None
     scene = default_scene() if args.scene is None else args.scene
-    image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
-                   precision=args.precision, math=args.math, renormalize=args.renormalize, kernels=args.kernels)
+    try:
+        image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
+                       precision=args.precision, math=args.math, renormalize=args.renormalize,
+                       kernels=args.kernels, min_ssim=args.min_ssim)
+    except ValueError as error:   # option combinations the scene file cannot express: --min-ssim with others
+        raise ClshadeError(f"render: {error}") from None
     if args.output is not None:
         save_png(args.output, image)
     if args.npy is not None:
@@ -98,6 +106,7 @@ def _info(args: argparse.Namespace) -> None:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")   # --min-ssim says what it chose
     # mesh-loading warnings (unused materials, colours) are one line each, without source location
     warnings.formatwarning = lambda message, category, *rest: f"warning: {message}\n"
     try:

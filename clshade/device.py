@@ -20,7 +20,7 @@ import pyopencl as cl
 from clshade.errors import DeviceError
 
 DEVICE_ENV = "CLSHADE_DEVICE"
-PROGRAM_CACHE_SIZE = 32   # built kernels kept per context; a variant is five, one per stage
+PROGRAM_CACHE_SIZE = 64   # built kernels kept per context: a variant is five, and the stages share many
 
 
 @dataclass(frozen=True)

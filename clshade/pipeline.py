@@ -40,19 +40,24 @@ class Renderer:
     """Keeps a scene on one device for repeated frames: context, compiled programs and buffers.
 
     `Renderer(scene)` uploads the meshes once; `update(camera=..., lights=...)` changes the view or the lights
-    without touching them; `render()` draws a frame.
+    without touching them; `render()` draws a frame. crop=(x0, y0, width, height) draws only that rectangle of
+    the image (pixel for pixel the full frame's), e.g. for a quick probe at full resolution. device: a
+    name or DeviceInfo (see clshade.device), or a ComputeDevice to share with other renderers.
     """
 
-    def __init__(self, scene: Union[Scene, str, Path], *, device: Union[None, str, DeviceInfo] = None,
-                 **options: object):
+    def __init__(self, scene: Union[Scene, str, Path], *,
+                 device: Union[None, str, DeviceInfo, ComputeDevice] = None,
+                 crop: Optional[tuple[int, int, int, int]] = None, **options: object):
         if not isinstance(scene, Scene):
             from clshade.scenefile import load_scene
             scene = load_scene(scene)
         self.scene = scene.with_options(**options) if options else scene
-        info = device if isinstance(device, DeviceInfo) else choose_device(device)
-        self.device = ComputeDevice(info)
+        if isinstance(device, ComputeDevice):
+            self.device = device   # shared: its context and built kernels serve several renderers
+        else:
+            self.device = ComputeDevice(device if isinstance(device, DeviceInfo) else choose_device(device))
         self._upload_meshes()
-        self._size_frame()
+        self._size_frame(crop)
         self._upload_view()
         self._upload_lights()
 
@@ -98,9 +103,13 @@ class Renderer:
         self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * (self.n_tris + self._overflow_capacity))
         self._overflow_count = self._empty(4)
 
-    def _size_frame(self) -> None:
+    def _size_frame(self, crop: Optional[tuple[int, int, int, int]]) -> None:
         out = self.scene.output
-        self.width, self.height = out.width, out.height
+        x0, y0, self.width, self.height = (0, 0, out.width, out.height) if crop is None else crop
+        if not (self.width >= 1 and self.height >= 1 and 0 <= x0 and x0 + self.width <= out.width
+                and 0 <= y0 and y0 + self.height <= out.height):
+            raise ValueError(f"crop {crop}: not a rectangle inside the {out.width}x{out.height} image")
+        self._origin = cl.cltypes.make_int2(x0, y0)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
         n_tiles = self.tiles_x * self.tiles_y
         self._tile_counts = self._empty(4 * n_tiles)
@@ -126,7 +135,8 @@ class Renderer:
     def _upload_view(self) -> None:
         cam = self.scene.camera
         eye = np.asarray(cam.eye, dtype=np.float64)
-        projection = perspective(cam.fov_y, self.width / self.height, cam.near, cam.far)
+        out = self.scene.output
+        projection = perspective(cam.fov_y, out.width / out.height, cam.near, cam.far)
         view_projection = projection @ look_at_rotation(cam)
         xforms = np.zeros(len(self.scene.meshes), dtype=layout.mesh_xform_dtype)
         for index, (mesh, centre) in enumerate(zip(self.scene.meshes, self._centres)):
@@ -177,7 +187,7 @@ class Renderer:
         output = "uint8" if np.dtype(dtype) == np.uint8 else "float32"
         if np.dtype(dtype) not in (np.dtype(np.uint8), np.dtype(np.float32)):
             raise ValueError(f"dtype: expected numpy.float32 or numpy.uint8, got {np.dtype(dtype)}")
-        variant = Variant.of(shading, output)
+        variant = Variant.of(self.scene, shading, output)
         if variant.precision == "float64" and not self.device.info.has_fp64:
             raise DeviceError(f"precision float64: {self.device.info.label} has no cl_khr_fp64")
         return variant
@@ -202,6 +212,13 @@ class Renderer:
                                self._vis_tri, self._vis_bary)
         return self._shade(variant)
 
+    def triangle_ids(self) -> np.ndarray:
+        """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
+        (numbered across meshes in scene order), -1 where the background shows."""
+        ids = np.empty((self.height, self.width), dtype=np.int32)
+        cl.enqueue_copy(self.device.queue, ids, self._vis_tri)
+        return ids
+
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
         kernel(self.device.queue, (_padded(self.n_vertices),), None,
@@ -213,13 +230,14 @@ class Renderer:
         """Runs setup until the clipped triangles' overflow fits; returns the number of raster triangles."""
         kernel = self.device.kernel("setup.cl", "setup_triangles", variant.setup_options())
         queue = self.device.queue
-        guard_x, guard_y = GUARD_PX / (self.width / 2.0), GUARD_PX / (self.height / 2.0)
+        out = self.scene.output
+        guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
         while True:
             cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
             kernel(queue, (_padded(self.n_tris),), None, np.int32(self.n_tris), self._faces,
                                     self._clip, self._world, self._face_normals, self._xforms, self._materials,
-                                    self._lights, np.int32(self.n_lights), np.int32(self.width),
-                                    np.int32(self.height), np.float32(guard_x), np.float32(guard_y),
+                                    self._lights, np.int32(self.n_lights), np.int32(out.width),
+                                    np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
                                     self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
                                     self._tri_normals, self._tri_colors)
             overflow = np.zeros(1, dtype=np.int32)

@@ -45,6 +45,18 @@ def plane(size: float = 2.0, divisions: int = 1, y: float = 0.0) -> Geometry:
     return positions, faces[:, [0, 2, 1]]
 
 
+def bumpy_plane(divisions: int = 128, size: float = 2.0, frequency: float = 12.0,
+                amplitude: float = 0.05) -> Geometry:
+    """A height field over the square [-size/2, size/2]^2 of the xz plane, y = amplitude sin(f x) sin(f z)
+    (f = frequency, radians per unit length), on a (divisions + 1)^2 vertex grid, facing +y as `plane` does."""
+    s = np.linspace(-size / 2.0, size / 2.0, divisions + 1)
+    x, z = np.meshgrid(s, s, indexing="ij")
+    y = amplitude * np.sin(frequency * x) * np.sin(frequency * z)
+    positions = np.stack([x, y, z], -1).reshape(-1, 3)
+    faces = grid_faces(divisions + 1, divisions + 1, wrap_cols=False, wrap_rows=False)
+    return positions, faces[:, [0, 2, 1]]
+
+
 def torus_knot(p: int = 2, q: int = 3, segments: int = 256, sides: int = 16, radius: float = 0.12) -> Geometry:
     """A (p, q) torus knot swept by a circular tube, framed by the curve's own normal and binormal."""
     t = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)

@@ -12,13 +12,15 @@ The stages, in the order `render_reference` runs them:
    (so snapped integer coordinates stay well inside int64); each polygon vertex carries its barycentrics in
    the original triangle, so every attribute is interpolated from the original three vertices.
 3. `_rasterize_triangle`: window coordinates snapped to 1/256 pixel, integer edge functions, top-left rule,
-   perspective-correct barycentrics, window depth.
+   perspective-correct barycentrics, window depth; only for the pixels of the `_Window` asked for (the whole
+   image, or a `crop` of it, always with the full image's projection).
 4. `rasterize_reference`: depth test (nearest window z; lower triangle index wins exact ties) into a
    visibility buffer of triangle ids and barycentrics.
 5. `_shade`: lighting per triangle (flat), per vertex (Gouraud) or per fragment (Phong) with `lighting`.
 """
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, replace
 from typing import Iterator, Optional
 
@@ -244,6 +246,55 @@ def _is_top_left(a, b) -> bool:
 
 
 @dataclass(frozen=True)
+class _Window:
+    """The pixels to rasterize: columns x0 .. x0 + width - 1 and rows y0 .. y0 + height - 1 of the image
+    (the whole image, or a crop of it); fragments are numbered row-major within the window."""
+
+    x0: int
+    y0: int
+    width: int
+    height: int
+
+
+def _window(scene: Scene, crop: Optional[tuple[int, int, int, int]]) -> _Window:
+    """The full image, or `crop` = (x0, y0, width, height) in pixels, checked to lie inside it."""
+    full_w, full_h = scene.output.width, scene.output.height
+    if crop is None:
+        return _Window(0, 0, full_w, full_h)
+    try:
+        if isinstance(crop, (str, bytes)) or len(crop) != 4 or any(isinstance(c, bool) for c in crop):
+            raise TypeError
+        x0, y0, width, height = (operator.index(c) for c in crop)
+    except TypeError:
+        raise ValueError(f"crop: expected 4 integers (x0, y0, width, height), got {crop!r}") from None
+    if width <= 0 or height <= 0:
+        raise ValueError(f"crop: width and height must be positive, got {crop!r}")
+    if x0 < 0 or y0 < 0 or x0 + width > full_w or y0 + height > full_h:
+        raise ValueError(f"crop: {crop!r} is not inside the {full_w}x{full_h} image")
+    return _Window(x0, y0, width, height)
+
+
+def _outside_window(clip: np.ndarray, width: int, height: int, window: _Window) -> np.ndarray:
+    """(T,) bool: triangles that certainly cover no pixel centre of `window` (conservative, for speed only).
+
+    Only triangles wholly in front of the eye (w > 0 at every vertex) are judged: their clipped, projected
+    polygon lies inside the projected triangle, and snapping moves a vertex by at most 1/512 px, so a
+    triangle whose projected bounding box misses the window's pixel centres by a pixel or more covers none.
+    """
+    w = clip[..., 3]
+    in_front = np.all(w > 0, axis=-1)
+    safe_w = np.where(w > 0, w, 1.0)
+    x = (clip[..., 0] / safe_w + 1.0) * 0.5 * width
+    y = (1.0 - clip[..., 1] / safe_w) * 0.5 * height
+    margin = 1.0                               # pixels; far more than snapping and rounding can move
+    left = x.max(axis=-1) < window.x0 + 0.5 - margin
+    right = x.min(axis=-1) > window.x0 + window.width - 0.5 + margin
+    above = y.max(axis=-1) < window.y0 + 0.5 - margin
+    below = y.min(axis=-1) > window.y0 + window.height - 0.5 + margin
+    return in_front & (left | right | above | below)
+
+
+@dataclass(frozen=True)
 class _Fragments:
     """The pixels one sub-triangle covers: flat pixel indices (N,), window depth (N,), barycentrics in
     the original triangle, perspective-correct (N, 3)."""
@@ -254,19 +305,20 @@ class _Fragments:
 
 
 def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.ndarray,
-                        width: int, height: int) -> Iterator[_Fragments]:
+                        window: _Window) -> Iterator[_Fragments]:
     """Cover one sub-triangle: snapped xy (3, 2) int64, ordered so that `_edge(xy0, xy1, xy2) > 0`.
 
-    Yields fragments in row chunks (bounded memory for huge bounding boxes). z: window z, w: clip w,
-    bary: (3, 3) barycentrics of the three vertices in the original triangle.
+    Yields fragments in row chunks (bounded memory for huge bounding boxes), only for pixels inside
+    `window`. z: window z, w: clip w, bary: (3, 3) barycentrics of the three vertices in the original triangle.
     """
     area = int(_edge(xy[0], xy[1], int(xy[2][0]), int(xy[2][1])))
     # Pixel centres are at (i + 1/2) px = 256 i + 128 in snapped units: the bounding box in pixel indices.
     half = SUBPIXEL // 2
-    i_lo = max(0, -((half - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - 128) / 256)
-    i_hi = min(width - 1, (int(xy[:, 0].max()) - half) // SUBPIXEL)
-    j_lo = max(0, -((half - int(xy[:, 1].min())) // SUBPIXEL))
-    j_hi = min(height - 1, (int(xy[:, 1].max()) - half) // SUBPIXEL)
+    x_end, y_end = window.x0 + window.width - 1, window.y0 + window.height - 1
+    i_lo = max(window.x0, -((half - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - 128) / 256)
+    i_hi = min(x_end, (int(xy[:, 0].max()) - half) // SUBPIXEL)
+    j_lo = max(window.y0, -((half - int(xy[:, 1].min())) // SUBPIXEL))
+    j_hi = min(y_end, (int(xy[:, 1].max()) - half) // SUBPIXEL)
     if i_lo > i_hi or j_lo > j_hi:
         return
     # Opposite edges: lambda_k is the edge function of the edge not touching vertex k.
@@ -282,15 +334,18 @@ def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.n
         if not inside.any():
             continue
         lam = np.stack([ek[inside] for ek in e], axis=-1).astype(np.float64) / float(area)
-        depth = lam @ z                               # window z is affine in screen space
+        # The sums below are written out, not matrix products: BLAS may round a pixel differently depending
+        # on how many pixels a chunk holds, and a crop must reproduce the full frame bit for bit.
+        depth = lam[:, 0] * z[0] + lam[:, 1] * z[1] + lam[:, 2] * z[2]   # window z is affine in screen space
         # Perspective-correct: interpolate attribute / w and 1 / w, then divide.
         weights = lam / w
-        weights /= weights.sum(axis=-1, keepdims=True)
-        flat = (py[inside] // SUBPIXEL) * width + (px[inside] // SUBPIXEL)
-        yield _Fragments(pixels=flat, depth=depth, barycentrics=weights @ bary)
+        weights /= (weights[:, 0] + weights[:, 1] + weights[:, 2])[:, None]
+        barycentrics = weights[:, :1] * bary[0] + weights[:, 1:2] * bary[1] + weights[:, 2:] * bary[2]
+        flat = (py[inside] // SUBPIXEL - window.y0) * window.width + (px[inside] // SUBPIXEL - window.x0)
+        yield _Fragments(pixels=flat, depth=depth, barycentrics=barycentrics)
 
 
-def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height: int,
+def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height: int, window: _Window,
                         cull_back: bool) -> Iterator[_Fragments]:
     """All fragments of triangle `index`: clip, cull by the (clipped) polygon's screen area, fan, raster."""
     if not np.any(tris.face_normals[index] != 0.0):
@@ -312,16 +367,18 @@ def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height
             continue
         if area > 0:
             fan = [0, k + 1, k]                       # front-facing: reverse so `_edge` is positive inside
-        yield from _rasterize_triangle(xy[fan], z[fan], w[fan], barys[fan], width, height)
+        yield from _rasterize_triangle(xy[fan], z[fan], w[fan], barys[fan], window)
 
 
-def _all_fragments(scene: Scene, tris: _Triangles) -> Iterator[tuple[int, _Fragments]]:
-    """(triangle index, fragments) in triangle order, fragments beyond the far plane (window z > 1) dropped."""
+def _all_fragments(scene: Scene, tris: _Triangles, window: _Window) -> Iterator[tuple[int, _Fragments]]:
+    """(triangle index, fragments inside `window`) in triangle order, fragments beyond the far plane
+    (window z > 1) dropped. The projection is always the full image's."""
     width, height = scene.output.width, scene.output.height
     planes = _clip_planes(width, height)
     cull_back = scene.shading.cull == "back"
-    for index in range(len(tris.clip)):
-        for frags in _triangle_fragments(tris, index, planes, width, height, cull_back):
+    skip = _outside_window(tris.clip, width, height, window)
+    for index in np.flatnonzero(~skip).tolist():
+        for frags in _triangle_fragments(tris, index, planes, width, height, window, cull_back):
             keep = frags.depth <= 1.0
             if keep.all():
                 yield index, frags
@@ -331,7 +388,7 @@ def _all_fragments(scene: Scene, tris: _Triangles) -> Iterator[tuple[int, _Fragm
 
 @dataclass(frozen=True)
 class Visibility:
-    """The visibility buffer of a scene.
+    """The visibility buffer of a scene (or of a crop of its image: then H, W are the crop's).
 
     triangle: (H, W) int64, the visible triangle's index across meshes in file order, -1 where uncovered;
     barycentrics: (H, W, 3) float64, perspective-correct, in the original (unclipped) triangle;
@@ -343,17 +400,22 @@ class Visibility:
     depth: np.ndarray
 
 
-def rasterize_reference(scene: Scene) -> Visibility:
-    """Rasterize with the depth test: nearest window z wins, the lower triangle index wins exact ties."""
-    return _rasterize(scene, _prepare(scene))
+def rasterize_reference(scene: Scene, *, crop: Optional[tuple[int, int, int, int]] = None) -> Visibility:
+    """Rasterize with the depth test: nearest window z wins, the lower triangle index wins exact ties.
+
+    crop: (x0, y0, width, height) in pixels of the full image; the result is then exactly the full result's
+    [y0:y0 + height, x0:x0 + width], but only the pixels inside the crop are rasterized. Raises ValueError
+    for a crop that is not inside the image or has no pixels.
+    """
+    return _rasterize(scene, _prepare(scene), _window(scene, crop))
 
 
-def _rasterize(scene: Scene, tris: _Triangles) -> Visibility:
-    width, height = scene.output.width, scene.output.height
+def _rasterize(scene: Scene, tris: _Triangles, window: _Window) -> Visibility:
+    width, height = window.width, window.height
     depth = np.full(width * height, np.inf)
     triangle = np.full(width * height, -1, dtype=np.int64)
     barycentrics = np.zeros((width * height, 3))
-    for index, frags in _all_fragments(scene, tris):
+    for index, frags in _all_fragments(scene, tris, window):
         # Strictly nearer only: triangles come in index order, so on an exact tie the earlier (lower) one stays.
         # Sub-triangles of one clipped polygon never share a pixel (top-left rule), so no self-ties.
         wins = frags.depth < depth[frags.pixels]
@@ -365,14 +427,15 @@ def _rasterize(scene: Scene, tris: _Triangles) -> Visibility:
                       depth.reshape(height, width))
 
 
-def coverage_reference(scene: Scene) -> np.ndarray:
+def coverage_reference(scene: Scene, *, crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
     """(H, W) int64: how many triangles cover each pixel centre, with no depth test (after clipping,
-    culling and the far plane). On a closed fan or a shared edge the top-left rule makes every count 0 or 1."""
-    width, height = scene.output.width, scene.output.height
-    counts = np.zeros(width * height, dtype=np.int64)
-    for _, frags in _all_fragments(scene, _prepare(scene)):
+    culling and the far plane). On a closed fan or a shared edge the top-left rule makes every count 0 or 1.
+    crop: as for `rasterize_reference` (H, W are then the crop's)."""
+    window = _window(scene, crop)
+    counts = np.zeros(window.width * window.height, dtype=np.int64)
+    for _, frags in _all_fragments(scene, _prepare(scene), window):
         np.add.at(counts, frags.pixels, 1)
-    return counts.reshape(height, width)
+    return counts.reshape(window.height, window.width)
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -479,11 +542,16 @@ def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
 
 
 def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optional[str] = None,
-                     renormalize: Optional[bool] = None) -> np.ndarray:
+                     renormalize: Optional[bool] = None,
+                     crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
     """Render `scene` in float64 NumPy: (height, width, 3) float64 linear RGB in [0, 1].
 
     method ("flat" | "gouraud" | "phong"), model ("phong" | "blinn-phong") and renormalize override the
     scene's `[shading]` values; None keeps them. Uncovered pixels are `output.background`.
+    crop: (x0, y0, width, height) in pixels of the full image: returns exactly
+    `full[y0:y0 + height, x0:x0 + width]` of the full frame, (height, width, 3), with the full frame's
+    projection, but rasterizes and shades only the pixels inside it (a 128x128 crop of a 1920x1080 frame is
+    quick). Raises ValueError for a crop that is not inside the image or has no pixels.
     """
     method = scene.shading.method if method is None else method
     model = scene.shading.model if model is None else model
@@ -493,9 +561,10 @@ def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optio
     if model not in MODELS:
         raise SceneError(f"{scene.name}: option model: expected one of {', '.join(MODELS)}, got {model!r}")
 
-    width, height = scene.output.width, scene.output.height
+    window = _window(scene, crop)
+    width, height = window.width, window.height
     tris = _prepare(scene)
-    vis = _rasterize(scene, tris)
+    vis = _rasterize(scene, tris, window)
     image = np.empty((width * height, 3))
     image[:] = np.asarray(scene.output.background, dtype=np.float64)
     pixels, colours = _shade(tris, vis, _eye_relative_lights(scene), method, model, bool(renormalize))

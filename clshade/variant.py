@@ -1,12 +1,23 @@
-"""A frame's variant: the state its kernels are built for, and the build options of each stage."""
+"""A frame's variant: the state its kernels are built for, and the build options of each stage.
+
+Specialized kernels model only what the scene requires: the number and types of its direct lights are
+compile-time constants (unrolled, no type branches), a shared integer exponent is raised by repeated squaring,
+and the specular and ambient terms are compiled out where they cannot contribute. Past MAX_SPECIALIZED_LIGHTS
+direct lights the generic kernel (lights read from a buffer in a run-time loop) is used, so that the number of
+variants stays bounded.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
-from clshade.scene import Shading
+from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
+from clshade.scene import Scene, Shading
 
 TILE_W = 16   # a row of a tile is one work-item's scanline: 16 pixels amortize the span setup
 TILE_H = 16
+MAX_SPECIALIZED_LIGHTS = 8
+MAX_SQUARING_EXPONENT = 2 ** 24   # integers up to here are exact in float32; pow() takes larger ones
 
 
 @dataclass(frozen=True)
@@ -20,17 +31,35 @@ class Variant:
     math: str
     renormalize: bool
     kernels: str
-    output: str          # "float32" or "uint8"
+    output: str                                  # "float32" or "uint8"
+    light_types: Optional[tuple[int, ...]] = None  # specialized: each direct light's type; None: generic
+    exponent: Optional[int] = None               # specialized: the materials' shared integer exponent
+    integer_exponents: bool = False              # specialized: every material's exponent is an integer
+    specular: bool = True                        # False: no ks or I_s is above 0, specular compiled out
+    ambient: bool = True                         # False: no ambient light, ambient term compiled out
 
     @classmethod
-    def of(cls, shading: Shading, output: str) -> "Variant":
-        return cls(shading.method, shading.model, shading.cull, shading.precision, shading.math,
+    def of(cls, scene: Scene, shading: Shading, output: str) -> "Variant":
+        base = cls(shading.method, shading.model, shading.cull, shading.precision, shading.math,
                    shading.renormalize, shading.kernels, output)
+        direct = [light for light in scene.lights if light.type != "ambient"]
+        if shading.kernels != "specialized" or len(direct) > MAX_SPECIALIZED_LIGHTS:
+            return base
+        materials = [mesh.material for mesh in scene.meshes]
+        exponents = {m.blinn_shininess if shading.model == "blinn-phong" else m.shininess for m in materials}
+        integer = all(float(e).is_integer() and 0 <= e <= MAX_SQUARING_EXPONENT for e in exponents)
+        return cls(**{**base.__dict__,
+                      "light_types": tuple(LIGHT_POINT if light.type == "point" else LIGHT_DIRECTIONAL
+                                           for light in direct),
+                      "exponent": int(next(iter(exponents))) if integer and len(exponents) == 1 else None,
+                      "integer_exponents": integer and len(exponents) > 1,
+                      "specular": any(max(m.ks) > 0 for m in materials) and any(max(l.specular) > 0 for l in direct),
+                      "ambient": any(light.type == "ambient" and max(light.color) > 0 for light in scene.lights)})
 
     def _common(self) -> list[str]:
         options = ["-cl-std=CL1.2"]
         if self.math == "fast":
-            options.append("-cl-fast-relaxed-math")
+            options += ["-cl-fast-relaxed-math", "-DMATH_FAST"]
         return options
 
     def _lighting(self) -> list[str]:
@@ -39,6 +68,17 @@ class Variant:
             options.append("-DMODEL_BLINN")
         if self.precision == "float64":
             options.append("-DCLSHADE_FP64")
+        if self.light_types is not None:
+            options += [f"-DN_LIGHTS={len(self.light_types)}",
+                        f"-DLIGHT_TYPES={','.join(str(t) for t in self.light_types)}"]
+        if self.exponent is not None:
+            options.append(f"-DSPEC_EXPONENT={self.exponent}")
+        if self.integer_exponents:
+            options.append("-DSPEC_INTEGER")
+        if not self.specular:
+            options.append("-DNO_SPECULAR")
+        if not self.ambient:
+            options.append("-DNO_AMBIENT")
         return options
 
     def transform_options(self) -> list[str]:

@@ -1,5 +1,6 @@
 /* The floating type of lighting and interpolation: float, or double with CLSHADE_FP64 (needs cl_khr_fp64).
- * Geometry buffers stay float32 either way; only the arithmetic of shading changes. */
+ * Geometry buffers stay float32 either way; only the arithmetic of shading changes.
+ * MATH_FAST (with -cl-fast-relaxed-math) takes the native_ functions where they are faster, in float only. */
 #ifndef CLSHADE_PRECISION_H
 #define CLSHADE_PRECISION_H
 
@@ -14,6 +15,16 @@ typedef float real;
 typedef float3 real3;
 #define to_real3(v) (v)
 #define REAL_MAX FLT_MAX
+#endif
+
+#if defined(MATH_FAST) && !defined(CLSHADE_FP64)
+/* sqrt of the dot product: no overflow-safe scaling as length() does, which fast math gives up anyway */
+#define LENGTH(v) native_sqrt(dot((v), (v)))
+/* native_powr is exp2(e log2 x): undefined at x = 0, which the caller guards */
+#define POSITIVE_POW(x, e) native_powr((x), (e))
+#else
+#define LENGTH(v) length(v)
+#define POSITIVE_POW(x, e) pow((x), (e))
 #endif
 
 #endif

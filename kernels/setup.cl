@@ -6,41 +6,52 @@
 
 #define SUBPIXEL 256.0f   /* the contract allows snapping to a grid no coarser than 1/256 pixel */
 
-/* Writes one fan triangle (v0, v_a, v_b) of the clipped polygon; returns 0 when it covers nothing. */
-inline int make_raster_tri(const clip_polygon_t *poly, int a, int b, int tri, int width, int height,
-                           raster_tri_t *out)
+/* The clipped polygon on the 1/256-pixel grid of the drawn region: the image, or a crop of it whose top-left
+ * pixel is `origin` (the same grid shifted by whole pixels, so a crop's pixels are the full image's bits). */
+typedef struct {
+    long x[CLIP_MAX_VERTICES], y[CLIP_MAX_VERTICES];
+    float z[CLIP_MAX_VERTICES], inv_w[CLIP_MAX_VERTICES];
+} screen_polygon_t;
+
+inline void to_screen(const clip_polygon_t *poly, int image_width, int image_height, int2 origin,
+                      screen_polygon_t *out)
 {
-    int idx[3] = {0, a, b};
-    long X[3], Y[3];
-    float z[3], inv_w[3];
-    for (int k = 0; k < 3; ++k) {
-        float4 c = poly->pos[idx[k]];
-        inv_w[k] = 1.0f / c.w;
-        float xs = (c.x * inv_w[k] + 1.0f) * (0.5f * width);
-        float ys = (1.0f - c.y * inv_w[k]) * (0.5f * height);   /* NDC y = +1 is the top row */
-        X[k] = convert_long_rte(xs * SUBPIXEL);
-        Y[k] = convert_long_rte(ys * SUBPIXEL);
-        z[k] = 0.5f * (c.z * inv_w[k] + 1.0f);
+    for (int k = 0; k < poly->count; ++k) {
+        float4 c = poly->pos[k];
+        float inv_w = 1.0f / c.w;
+        float xs = (c.x * inv_w + 1.0f) * (0.5f * image_width);
+        float ys = (1.0f - c.y * inv_w) * (0.5f * image_height);   /* NDC y = +1 is the top row */
+        out->x[k] = convert_long_rte(xs * SUBPIXEL) - 256L * origin.x;
+        out->y[k] = convert_long_rte(ys * SUBPIXEL) - 256L * origin.y;
+        out->z[k] = 0.5f * (c.z * inv_w + 1.0f);
+        out->inv_w[k] = inv_w;
     }
-    /* in y-down coordinates a counter-clockwise (front-facing) triangle has negative signed area */
-    long area2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
-    if (area2 == 0)
-        return 0;           /* zero area on screen: no pixel */
-#ifdef CULL_BACK
-    if (area2 > 0)
-        return 0;           /* clockwise on screen: a back face */
-#endif
-    /* the raster stage wants positive area: a front face swaps two vertices */
-    int i1 = area2 < 0 ? 2 : 1, i2 = area2 < 0 ? 1 : 2;
-    out->x = (int4)((int)X[0], (int)X[i1], (int)X[i2], 0);
-    out->y = (int4)((int)Y[0], (int)Y[i1], (int)Y[i2], 0);
-    out->z = (float4)(z[0], z[i1], z[i2], 0.0f);
-    out->inv_w = (float4)(inv_w[0], inv_w[i1], inv_w[i2], 0.0f);
-    out->bary[0] = poly->bary[idx[0]];
-    out->bary[1] = poly->bary[idx[i1]];
-    out->bary[2] = poly->bary[idx[i2]];
-    out->tri = tri;
-    return 1;
+}
+
+/* Twice the signed area of fan piece (0, a, b), y down: below 2^61 inside the guard band */
+inline long fan_area2(const screen_polygon_t *s, int a, int b)
+{
+    return (s->x[a] - s->x[0]) * (s->y[b] - s->y[0]) - (s->x[b] - s->x[0]) * (s->y[a] - s->y[0]);
+}
+
+/* Fan piece (0, a, b) as the raster stage wants it: positive area, so a front face swaps its last two. */
+inline raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri)
+{
+    if (fan_area2(s, a, b) < 0) {
+        int t = a;
+        a = b;
+        b = t;
+    }
+    raster_tri_t rt;
+    rt.x = (int4)((int)s->x[0], (int)s->x[a], (int)s->x[b], 0);
+    rt.y = (int4)((int)s->y[0], (int)s->y[a], (int)s->y[b], 0);
+    rt.z = (float4)(s->z[0], s->z[a], s->z[b], 0.0f);
+    rt.inv_w = (float4)(s->inv_w[0], s->inv_w[a], s->inv_w[b], 0.0f);
+    rt.bary[0] = poly->bary[0];
+    rt.bary[1] = poly->bary[a];
+    rt.bary[2] = poly->bary[b];
+    rt.tri = tri;
+    return rt;
 }
 
 __kernel void setup_triangles(int n_tris,
@@ -51,7 +62,8 @@ __kernel void setup_triangles(int n_tris,
                               __global const mesh_xform_t *xforms,
                               __global const material_t *materials,
                               __global const light_t *lights, int n_lights,
-                              int width, int height, float guard_x, float guard_y,
+                              int image_width, int image_height, int2 origin,
+                              float guard_x, float guard_y,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
                               __global volatile int *overflow_count, int overflow_capacity,
                               __global float4 *tri_normal_out,       /* unit world face normal */
@@ -66,7 +78,7 @@ __kernel void setup_triangles(int n_tris,
 
     float4 n_obj = (float4)(face_normals[t].xyz, 0.0f);
     float3 n = (float3)(dot(xf->normal[0], n_obj), dot(xf->normal[1], n_obj), dot(xf->normal[2], n_obj));
-    float n_len = length(n);
+    float n_len = LENGTH(n);
     if (!(n_len > 0.0f))
         return;             /* zero area in space: covers no pixel */
     n /= n_len;
@@ -83,12 +95,29 @@ __kernel void setup_triangles(int n_tris,
     if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
         return;             /* wholly beyond the far plane */
     clip_polygon_t poly = clip_triangle(c, guard_x, guard_y);
+    if (poly.count < 3)
+        return;
+    screen_polygon_t screen;
+    to_screen(&poly, image_width, image_height, origin, &screen);
+
+    /* facing is the whole polygon's: in y-down coordinates a counter-clockwise (front) face has negative area */
+    long area2 = 0;
+    for (int k = 1; k + 1 < poly.count; ++k)
+        area2 += fan_area2(&screen, k, k + 1);
+    if (area2 == 0)
+        return;             /* zero area on screen: no pixel */
+#ifdef CULL_BACK
+    if (area2 > 0)
+        return;             /* clockwise on screen: a back face */
+#endif
 
     /* the fan's first triangle takes this triangle's slot, the rest go to the overflow area */
     int slot = t;
     for (int k = 1; k + 1 < poly.count; ++k) {
-        raster_tri_t rt;
-        if (!make_raster_tri(&poly, k, k + 1, t, width, height, &rt))
+        long piece = fan_area2(&screen, k, k + 1);
+        /* a piece of zero area covers nothing; one folded over by snapping (its orientation against the
+         * polygon's) would cover pixels twice */
+        if (piece == 0 || (piece > 0) != (area2 > 0))
             continue;
         if (slot < 0) {
             int extra = atomic_inc(overflow_count);
@@ -96,7 +125,7 @@ __kernel void setup_triangles(int n_tris,
                 continue;   /* the host sees the count pass the capacity, grows the area and redoes the frame */
             slot = n_tris + extra;
         }
-        raster_tris[slot] = rt;
+        raster_tris[slot] = make_raster_tri(&poly, &screen, k, k + 1, t);
         slot = -1;
     }
 }

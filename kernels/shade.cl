@@ -66,7 +66,7 @@ __kernel void shade_pixels(int n_pixels,
     real3 p = b.x * to_real3(world[v[0]].xyz) + b.y * to_real3(world[v[1]].xyz) + b.z * to_real3(world[v[2]].xyz);
     real3 n = b.x * vertex_normal(normals[v[0]], face_n) + b.y * vertex_normal(normals[v[1]], face_n) +
               b.z * vertex_normal(normals[v[2]], face_n);
-    real n_len = length(n);
+    real n_len = LENGTH(n);
     /* opposite vertex normals can interpolate to zero length: fall back to the face normal */
     if (!(n_len > 0))
         n = to_real3(face_n.xyz);

@@ -32,7 +32,7 @@ __kernel void transform_vertices(int n_vertices,
     world_out[i] = world;
 
     float4 n = row_transform(xf->normal, (float4)(normals[i].xyz, 0.0f));
-    float n_len = length(n.xyz);
+    float n_len = LENGTH(n.xyz);
     /* a vertex normal with no direction is marked (w = 0): later stages use the face normal of the
      * triangle being drawn, which this per-vertex stage cannot know */
     int has_normal = n_len > 0.0f;

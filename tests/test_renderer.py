@@ -16,12 +16,27 @@ def test_update_moves_the_camera_and_changes_lights_without_rebuilding(device):
     renderer.render()
     builds, positions = renderer.device.builds, renderer._positions
     camera = Camera(eye=(2.0, 1.0, 2.0), target=(0.0, 0.2, 0.0), fov_y=40.0)
-    lights = [Light("directional", direction=(0.0, 1.0, 0.0), diffuse=(0.9, 0.9, 0.9), specular=(0.5, 0.5, 0.5))]
+    # the same kinds of light as before, moved and recoloured: the specialized kernels still fit
+    lights = [dataclasses.replace(light, color=(0.5, 0.6, 0.7), diffuse=(0.9, 0.9, 0.9), specular=(0.5, 0.5, 0.5))
+              for light in scene.lights]
+    lights[1] = dataclasses.replace(lights[1], position=(-1.0, 3.0, 1.0))
     renderer.update(camera=camera, lights=lights)
     moved = renderer.render()
     assert renderer.device.builds == builds and renderer._positions is positions
     fresh = Renderer(dataclasses.replace(scene, camera=camera, lights=tuple(lights)), device=device).render()
     np.testing.assert_array_equal(moved, fresh)
+
+
+def test_new_kinds_of_light_rebuild_only_the_specialized_kernels(device):
+    scene = torus_scene(32)
+    one_light = [Light("directional", direction=(0.0, 1.0, 0.0))]
+    for kernels, rebuilds in (("specialized", True), ("generic", False)):
+        renderer = Renderer(scene, device=device, kernels=kernels)
+        renderer.render()
+        builds = renderer.device.builds
+        renderer.update(lights=one_light)
+        renderer.render()
+        assert (renderer.device.builds > builds) == rebuilds, kernels
 
 
 def test_update_validates_like_the_scene_file(device):

@@ -1,0 +1,73 @@
+"""The exact image of a sphere: each pixel's ray cast analytically, the true normal, the scene's own equations.
+
+The accuracy ceiling for a tessellated sphere: a uv_sphere mesh of any tessellation converges to this image,
+so the SSIM against it shows what the triangles themselves (and Gouraud's per-vertex lighting) lose, which
+the reference renderer, drawing the same triangles, cannot.
+
+    from exact_sphere import exact_sphere
+    image = exact_sphere(scene, centre=(0, 0, 0), radius=1.0)     # (H, W, 3) float64 in [0, 1]
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Optional, Sequence
+
+import numpy as np
+
+from clshade.reference import lighting, look_at_rotation
+from clshade.scene import Material, Scene
+
+
+def pixel_rays(scene: Scene) -> np.ndarray:
+    """(H, W, 3) float64 world-space directions from the eye through each pixel centre, scaled so that the
+    eye-space z of each direction is -1 (a ray parameter t is then the eye-space depth, -z_eye).
+
+    gluLookAt / gluPerspective as the scene format says: pixel (i, j) samples (i + 0.5, j + 0.5), NDC x = -1
+    at the left edge and y = +1 at the top edge.
+    """
+    cam, width, height = scene.camera, scene.output.width, scene.output.height
+    tan_half = np.tan(np.radians(cam.fov_y) / 2.0)
+    x_ndc = 2.0 * (np.arange(width) + 0.5) / width - 1.0
+    y_ndc = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
+    eye_dirs = np.empty((height, width, 3))
+    eye_dirs[..., 0] = x_ndc[None, :] * tan_half * width / height
+    eye_dirs[..., 1] = y_ndc[:, None] * tan_half
+    eye_dirs[..., 2] = -1.0
+    rotation = look_at_rotation(cam.eye, cam.target, cam.up)     # world -> eye; its transpose is the inverse
+    return eye_dirs @ rotation
+
+
+def exact_sphere(scene: Scene, centre: Sequence[float], radius: float, *, material: Optional[Material] = None,
+                 model: Optional[str] = None) -> np.ndarray:
+    """(H, W, 3) float64 in [0, 1]: the sphere (world `centre`, `radius`) ray cast at every pixel centre.
+
+    The nearest hit between the near and far planes is lit with `clshade.reference.lighting` (eye-relative
+    positions and lights, the exact normal (p - c) / r, v toward the eye), clamped to [0, 1]; other pixels
+    are the background. material: default the scene's first mesh's (the sphere's); model: default the
+    scene's `[shading]` model.
+    """
+    material = scene.meshes[0].material if material is None else material
+    model = scene.shading.model if model is None else model
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    c = np.asarray(centre, dtype=np.float64) - eye               # eye-relative, as the reference works
+    d = pixel_rays(scene).reshape(-1, 3)
+    # |t d - c|^2 = r^2  <=>  (d.d) t^2 - 2 (d.c) t + (c.c - r^2) = 0
+    a = np.einsum("ij,ij->i", d, d)
+    b = d @ c
+    discriminant = b * b - a * (c @ c - radius * radius)
+    root = np.sqrt(np.maximum(discriminant, 0.0))
+    near, far = scene.camera.near, scene.camera.far
+    t = np.full(len(d), np.inf)
+    for candidate in ((b + root) / a, (b - root) / a):          # far root first, so the near one wins
+        ok = (discriminant >= 0.0) & (candidate >= near) & (candidate <= far)
+        t = np.where(ok, candidate, t)
+    hit = np.isfinite(t)
+    p = t[hit, None] * d[hit]
+    n = (p - c) / radius
+    v = -p / np.linalg.norm(p, axis=-1, keepdims=True)
+    lights = tuple(replace(light, position=tuple(np.asarray(light.position, dtype=np.float64) - eye))
+                   if light.type == "point" else light for light in scene.lights)
+    image = np.empty((len(d), 3))
+    image[:] = np.asarray(scene.output.background, dtype=np.float64)
+    image[hit] = np.clip(lighting(p, n, v, material, lights, model), 0.0, 1.0)
+    return image.reshape(scene.output.height, scene.output.width, 3)

@@ -1,0 +1,32 @@
+"""Smoke test of bench/tradeoff.py: one small built-in scene, every variant, the files it writes."""
+from __future__ import annotations
+
+import csv
+import importlib
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent.parent / "bench"
+
+
+def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch, device):
+    monkeypatch.syspath_prepend(str(BENCH))       # bench/ is scripts, not a package: tradeoff imports exact_sphere
+    tradeoff = importlib.import_module("tradeoff")
+    tradeoff.run(["sphere-8x16"], (64, 64), 2, tmp_path, device=str(device.index))
+
+    with open(tmp_path / "tradeoff.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    assert reader.fieldnames == ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
+                                 "ms", "ssim", "psnr", "max_abs", "ssim_exact"]
+    expected = tradeoff.variants(device.has_fp64)
+    assert len(rows) == len(expected) == (32 if device.has_fp64 else 16)
+    assert {tradeoff.label({**r, "renormalize": r["renormalize"] == "True"}) for r in rows} == \
+        {tradeoff.label(v) for v in expected}
+    for r in rows:
+        assert r["scene"] == "sphere-8x16" and r["model"] == "phong"
+        assert float(r["ms"]) > 0 and 0 < float(r["ssim"]) <= 1 and 0 <= float(r["ssim_exact"]) <= 1
+    accurate = next(r for r in rows if tradeoff.label({**r, "renormalize": True}) == "phong/f32/precise/renorm/spec")
+    assert float(accurate["ssim"]) > 0.999        # the baseline matches the reference
+    assert (tmp_path / "tradeoff.md").read_text().startswith("# Speed against accuracy")
+    for name in ("pareto.png", "gouraud_vs_phong_sphere-8x16.png"):
+        assert (tmp_path / name).read_bytes().startswith(b"\x89PNG")
