@@ -43,7 +43,7 @@ COLUMNS = ["scene", "method", "model", "precision", "math", "renormalize", "kern
            "ms", "ssim", "psnr", "max_abs", "ssim_exact"]
 BASELINE = {"method": "phong", "precision": "float32", "math": "precise", "renormalize": True,
             "kernels": "specialized"}               # the accurate default path: the "x baseline" column
-DPI = 80                                            # keeps each PNG well under 300 KB
+DPI = 72                                            # keeps each PNG well under 300 KB
 COLOURS = {"flat": "tab:green", "gouraud": "tab:orange", "phong": "tab:blue"}
 
 
@@ -189,26 +189,28 @@ def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str)
     path.write_text("\n".join(lines))
 
 
-def _place_labels(ax, points, texts, size: float = 5.5) -> None:
-    """Each label right of its point, moved up or down (with a leader line) until it overlaps no other label."""
-    xy = ax.transData.transform(points)
+def _place_labels(ax, points, texts, size: float = 6.0) -> None:
+    """Each label beside its point, moved up or down (with a leader line) until it overlaps no other label and
+    stays inside the axes."""
+    xy, frame = ax.transData.transform(points), ax.bbox
     char_w, line_h = 0.55 * size * DPI / 72, 1.25 * size * DPI / 72        # pixels
     boxes = []
     for k in sorted(range(len(points)), key=lambda k: tuple(xy[k])):
-        x, y = xy[k]
-        w = len(texts[k]) * char_w
+        (x, y), w = xy[k], len(texts[k]) * char_w
+        dx = 4 if x + 4 + w < frame.x1 else -4 - w                          # left of the point at the right edge
         for dy in (s * step * line_h for step in range(40) for s in ((1,) if step == 0 else (1, -1))):
-            box = (x + 4, y + dy - line_h / 2, x + 4 + w, y + dy + line_h / 2)
-            if not any(b[0] < box[2] and box[0] < b[2] and b[1] < box[3] and box[1] < b[3] for b in boxes):
+            box = (x + dx, y + dy - line_h / 2, x + dx + w, y + dy + line_h / 2)
+            if frame.y0 <= box[1] and box[3] <= frame.y1 and not any(
+                    b[0] < box[2] and box[0] < b[2] and b[1] < box[3] and box[1] < b[3] for b in boxes):
                 break
         boxes.append(box)
-        ax.annotate(texts[k], points[k], xytext=(4, dy), textcoords="offset pixels", va="center", fontsize=size,
+        ax.annotate(texts[k], points[k], xytext=(dx, dy), textcoords="offset pixels", va="center", fontsize=size,
                     arrowprops=dict(arrowstyle="-", lw=0.3, color="0.5", shrinkA=0, shrinkB=2) if dy else None)
 
 
 def plot_pareto(rows: list[dict], cases: list[Case], path: Path) -> None:
     """One panel per scene: ms against 1 - SSIM (log-log), every variant labelled, the frontier a step line."""
-    fig, axes = plt.subplots(len(cases), 1, figsize=(11, 5.2 * len(cases)), dpi=DPI, squeeze=False)
+    fig, axes = plt.subplots(len(cases), 1, figsize=(11, 4.8 * len(cases)), dpi=DPI, squeeze=False)
     panels = []
     for ax, case in zip(axes[:, 0], cases):
         mine = [r for r in rows if r["scene"] == case.name]
@@ -226,7 +228,7 @@ def plot_pareto(rows: list[dict], cases: list[Case], path: Path) -> None:
     fig.tight_layout()                  # before placing labels, which are placed in pixels
     for ax, points, texts in panels:
         _place_labels(ax, points, texts)
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, pil_kwargs={"optimize": True})
     plt.close(fig)
 
 
@@ -246,7 +248,7 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
         ax.set_axis_off()
     fig.suptitle(case.name, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, pil_kwargs={"optimize": True})
     plt.close(fig)
 
 

@@ -95,13 +95,14 @@ def _info(args: argparse.Namespace) -> None:
 
     devices = list_devices()
     for info in devices:
-        kind = "CPU" if info.is_cpu else "GPU/other"
+        kind = "simulator" if info.is_simulator else "CPU" if info.is_cpu else "GPU/other"
         fp64 = ", fp64" if info.has_fp64 else ""
-        print(f"[{info.index}] {info.label} ({kind}, OpenCL {info.device.version.strip()}{fp64})")
+        print(f"[{info.index}] {info.label} ({kind}, {info.device.version.strip()}{fp64})")
     chosen = choose_device(args.device)
     print(f"chosen: [{chosen.index}] {chosen.label}")
-    print(f"rule: the newest PoCL among CPU devices, else the first CPU device, else the first device; choose "
-          f"another with --device N|NAME or the environment variable {DEVICE_ENV}=N|NAME")
+    print(f"rule: the newest PoCL among CPU devices, else the first CPU device, else the first device "
+          f"(simulators only when named); choose another with --device N|NAME or the environment variable "
+          f"{DEVICE_ENV}=N|NAME")
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

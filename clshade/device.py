@@ -2,7 +2,8 @@
 
 Device rule (also printed by `clshade info`): the device named by `device=` / `--device` / the environment
 variable CLSHADE_DEVICE, else the CPU device of the newest PoCL (Debian's 3.1 beats PyPI's 3.0 on compute),
-else the first CPU device, else the first device. A name is a device index as `clshade info` lists it, or a
+else the first CPU device, else the first device; simulators (Oclgrind, a checker, not a renderer) only when
+named. A name is a device index as `clshade info` lists it, or a
 case-insensitive part of "platform version / device name".
 """
 from __future__ import annotations
@@ -44,6 +45,10 @@ class DeviceInfo:
         return tuple(int(part) for part in match.groups()) if match else ()
 
     @property
+    def is_simulator(self) -> bool:
+        return "oclgrind" in self.platform.lower()
+
+    @property
     def has_fp64(self) -> bool:
         return "cl_khr_fp64" in self.device.extensions.split()
 
@@ -67,10 +72,11 @@ def list_devices() -> list[DeviceInfo]:
 
 
 def default_device(devices: Sequence[DeviceInfo]) -> DeviceInfo:
-    cpus = [info for info in devices if info.is_cpu]
+    real = [info for info in devices if not info.is_simulator] or list(devices)
+    cpus = [info for info in real if info.is_cpu]
     if cpus:
         return max(cpus, key=lambda info: (info.pocl_version, -info.index))
-    return devices[0]
+    return real[0]
 
 
 def choose_device(name: Optional[str] = None) -> DeviceInfo:

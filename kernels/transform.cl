@@ -3,6 +3,7 @@
  * Build options: METHOD_GOURAUD (light each vertex), plus lighting.h's. */
 #include "lighting.h"
 
+/* The first three rows of a row-major matrix applied to p, w = 0 */
 inline float4 row_transform(const __global float4 *rows, float4 p)
 {
     return (float4)(dot(rows[0], p), dot(rows[1], p), dot(rows[2], p), 0.0f);
@@ -27,7 +28,9 @@ __kernel void transform_vertices(int n_vertices,
     __global const mesh_xform_t *xf = &xforms[mesh];
     float4 p = positions[i];
 
-    clip_out[i] = (float4)(dot(xf->mvp[0], p), dot(xf->mvp[1], p), dot(xf->mvp[2], p), dot(xf->mvp[3], p));
+    float4 clip = row_transform(xf->mvp, p);
+    clip.w = dot(xf->mvp[3], p);
+    clip_out[i] = clip;
     float4 world = row_transform(xf->model, p);
     world_out[i] = world;
 

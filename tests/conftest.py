@@ -1,12 +1,12 @@
 """Shared fixtures: every kernel test runs on every CPU OpenCL device found (PyPI's PoCL, and Debian's where
-installed), so the kernels are checked on each compiler."""
+installed), so the kernels are checked on each compiler. Oclgrind, a simulator, has its own test."""
 import re
 
 import pytest
 
 from clshade.device import list_devices
 
-CPU_DEVICES = [info for info in list_devices() if info.is_cpu]
+CPU_DEVICES = [info for info in list_devices() if info.is_cpu and not info.is_simulator]
 
 
 

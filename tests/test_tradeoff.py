@@ -5,28 +5,33 @@ import csv
 import importlib
 from pathlib import Path
 
+import pytest
+
 BENCH = Path(__file__).resolve().parent.parent / "bench"
 
 
-def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch, device):
+def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")              # the "bench" extra, for the Pareto plot
     monkeypatch.syspath_prepend(str(BENCH))       # bench/ is scripts, not a package: tradeoff imports exact_sphere
     tradeoff = importlib.import_module("tradeoff")
-    tradeoff.run(["sphere-8x16"], (64, 64), 2, tmp_path, device=str(device.index))
+    # The default device only: this tests the script, and the kernel tests already cover each compiler.
+    rows_returned = tradeoff.run(["sphere-8x16"], (64, 64), 2, tmp_path)
+    has_fp64 = any(r["precision"] == "float64" for r in rows_returned)
 
     with open(tmp_path / "tradeoff.csv", newline="") as f:
         reader = csv.DictReader(f)
         rows = list(reader)
     assert reader.fieldnames == ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
                                  "ms", "ssim", "psnr", "max_abs", "ssim_exact"]
-    expected = tradeoff.variants(device.has_fp64)
-    assert len(rows) == len(expected) == (32 if device.has_fp64 else 16)
-    assert {tradeoff.label({**r, "renormalize": r["renormalize"] == "True"}) for r in rows} == \
-        {tradeoff.label(v) for v in expected}
+    expected = tradeoff.variants(has_fp64)
+    assert len(rows) == len(expected) == (32 if has_fp64 else 16)
+    labels = [tradeoff.label({**r, "renormalize": r["renormalize"] == "True"}) for r in rows]
+    assert sorted(labels) == sorted(tradeoff.label(v) for v in expected)      # each variant once
     for r in rows:
         assert r["scene"] == "sphere-8x16" and r["model"] == "phong"
         assert float(r["ms"]) > 0 and 0 < float(r["ssim"]) <= 1 and 0 <= float(r["ssim_exact"]) <= 1
-    accurate = next(r for r in rows if tradeoff.label({**r, "renormalize": True}) == "phong/f32/precise/renorm/spec")
-    assert float(accurate["ssim"]) > 0.999        # the baseline matches the reference
+    accurate = rows[labels.index("phong/f32/precise/renorm/spec")]
+    assert float(accurate["ssim"]) > 0.999                                    # the baseline matches the reference
     assert (tmp_path / "tradeoff.md").read_text().startswith("# Speed against accuracy")
     for name in ("pareto.png", "gouraud_vs_phong_sphere-8x16.png"):
         assert (tmp_path / name).read_bytes().startswith(b"\x89PNG")
