@@ -60,10 +60,11 @@ def _scene(mesh, eye, target, fov_y, lights, **shading) -> Scene:
 
 
 def sphere_case(stacks: int, slices: int) -> Case:
-    """Radius 1 at the origin. The point light mirrors the eye about the normal at a cell centre of the 8 x 16
-    sphere (half a cell from each of its vertices), so the sharp highlight peaks between vertices."""
+    """Radius 1 at the origin. The point light mirrors the eye about the normal 7.03 degrees off a vertex in
+    latitude and longitude: a cell centre of the 64 x 128 sphere, and 4.2 (16 x 32) or 7.0 (8 x 16) degrees
+    from the nearest vertex of the coarser ones, so the sharp highlight peaks between vertices in all three."""
     eye = np.array([0.0, 0.0, 4.0])
-    theta, phi = np.radians(90.0 - 11.25), np.radians(270.0 + 11.25)     # uv_sphere's angles; phi 270: +z
+    theta, phi = np.radians(90.0 - 7.03125), np.radians(270.0 + 7.03125)   # uv_sphere's angles; phi 270: +z
     n = np.array([np.sin(theta) * np.cos(phi), np.cos(theta), -np.sin(theta) * np.sin(phi)])
     v = (eye - n) / np.linalg.norm(eye - n)
     material = Material(ka=(0.1, 0.1, 0.1), kd=(0.7, 0.15, 0.1), ks=(0.8, 0.8, 0.8), shininess=200.0,
@@ -102,11 +103,11 @@ def load_case(name: str) -> Case:
     return DEFAULT_SCENES[name]() if name in DEFAULT_SCENES else Case(Path(name).stem, clshade.load_scene(name))
 
 
-def variants(has_fp64: bool, methods: Sequence[str] = METHODS) -> list[dict]:
+def variants(has_fp64: bool) -> list[dict]:
     precisions = ("float32", "float64") if has_fp64 else ("float32",)
     keys = ("method", "precision", "math", "renormalize", "kernels")
     return [dict(zip(keys, values)) for values in itertools.product(
-        methods, precisions, ("precise", "fast"), (True, False), ("specialized", "generic"))
+        METHODS, precisions, ("precise", "fast"), (True, False), ("specialized", "generic"))
         if values[3] or values[0] == "phong"]       # renormalize only changes Phong shading
 
 
@@ -127,13 +128,13 @@ def median_ms(renderer: clshade.Renderer, v: dict, frames: int) -> float:
     return statistics.median(times) * 1e3
 
 
-def measure(case: Case, frames: int, device, methods: Sequence[str]) -> tuple[list[dict], dict, str]:
+def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict], dict, str]:
     """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label."""
     renderer = clshade.Renderer(case.scene, device=device)
     reference = render_reference(case.scene, method="phong", renormalize=True)     # once: it is slow
     exact = exact_sphere(case.scene, *case.sphere) if case.sphere else None
     rows, images = [], {"reference": reference}
-    for v in variants(renderer.device.info.has_fp64, methods):
+    for v in variants(renderer.device.info.has_fp64):
         ms = median_ms(renderer, v, frames)
         image = renderer.render(dtype=np.float32, **v)
         c = clshade.compare(image, reference)
@@ -172,21 +173,37 @@ def machine(device_label: str) -> str:
     return f"{os.cpu_count()} cores, {cpu}; OpenCL device: {device_label}"
 
 
+CHANGES = [("baseline", {}), ("fast math", {"math": "fast"}), ("float64", {"precision": "float64"}),
+           ("no renormalize", {"renormalize": False}), ("generic kernels", {"kernels": "generic"}),
+           ("Gouraud", {"method": "gouraud"}), ("flat", {"method": "flat"})]   # one option off the baseline
+
+
+def _row(rows: list[dict], **options) -> Optional[dict]:
+    return next((r for r in rows if all(r[k] == x for k, x in options.items())), None)
+
+
+def _cells(r: dict, base: Optional[dict]) -> str:
+    return (f"| {r['ms']:.2f} | {_fmt(base and r['ms'] / base['ms'], 2)} | {r['ssim']:.6f} | {r['psnr']:.2f} "
+            f"| {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
+
+
 def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str) -> None:
-    lines = ["# Speed against accuracy of the shading variants", "", header, "", "![Pareto plot](pareto.png)", ""]
+    head, rule = "| ms | x baseline | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 6
+    lines = ["# Speed against accuracy of the shading variants", "", header, "", "![Pareto plot](pareto.png)", "",
+             "## One change from the baseline", "", "| scene | change " + head, "| --- | --- |" + rule]
+    by_scene = {case.name: [r for r in rows if r["scene"] == case.name] for case in cases}
+    for name, mine in by_scene.items():
+        base = _row(mine, **BASELINE)
+        lines += [f"| {name} | {change} " + _cells(r, base) for change, options in CHANGES
+                  if (r := _row(mine, **{**BASELINE, **options})) is not None]
     for case in cases:
-        mine = sorted((r for r in rows if r["scene"] == case.name), key=lambda r: r["ms"])
-        base = next((r["ms"] for r in mine if all(r[k] == x for k, x in BASELINE.items())), None)
-        lines += [f"## {case.name} ({sum(len(m.faces) for m in case.scene.meshes)} triangles, "
-                  f"model {case.scene.shading.model})", "",
-                  "| variant | ms | x baseline | SSIM | PSNR dB | max abs | SSIM vs exact |",
-                  "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
-        for r in mine:
-            name = f"**{label(r)}**" if all(r[k] == x for k, x in BASELINE.items()) else label(r)
-            lines.append(f"| {name} | {r['ms']:.2f} | {_fmt(base and r['ms'] / base, 2)} | {r['ssim']:.6f} "
-                         f"| {r['psnr']:.2f} | {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
-        lines += ["", f"![Gouraud against Phong shading](gouraud_vs_phong_{case.name}.png)", ""]
-    path.write_text("\n".join(lines))
+        mine = sorted(by_scene[case.name], key=lambda r: r["ms"])
+        base = _row(mine, **BASELINE)
+        lines += ["", f"## {case.name} ({sum(len(m.faces) for m in case.scene.meshes)} triangles, model "
+                  f"{case.scene.shading.model})", "", "| variant " + head, "| --- |" + rule]
+        lines += [f"| {f'**{label(r)}**' if r is base else label(r)} " + _cells(r, base) for r in mine]
+        lines += ["", f"![Gouraud against Phong shading](gouraud_vs_phong_{case.name}.png)"]
+    path.write_text("\n".join(lines) + "\n")
 
 
 def _place_labels(ax, points, texts, size: float = 6.0) -> None:
@@ -237,8 +254,8 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
     ssim, ssim_map = structural_similarity(images["gouraud"].astype(np.float64), ref, data_range=1.0,
                                            channel_axis=-1, full=True)
     fig, axes = plt.subplots(1, 4, figsize=(16, 4.3))
-    for ax, (title, image) in zip(axes, [("Gouraud (f32, precise)", images["gouraud"]),
-                                         ("Phong (f32, precise)", images["phong"]), ("reference (float64, Phong)", ref)]):
+    titles = ("Gouraud (f32, precise)", "Phong (f32, precise)", "reference (float64, Phong)")
+    for ax, title, image in zip(axes, titles, (images["gouraud"], images["phong"], ref)):
         ax.imshow(np.clip(image, 0.0, 1.0), interpolation="nearest")
         ax.set_title(title, fontsize=9)
     shown = axes[3].imshow(ssim_map.mean(axis=-1), cmap="magma", vmin=0.0, vmax=1.0, interpolation="nearest")
@@ -253,22 +270,18 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
 
 
 def run(scenes: Sequence[str], size: tuple[int, int], frames: int, out_dir: Path | str,
-        device: Optional[str] = None, methods: Sequence[str] = METHODS) -> list[dict]:
-    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths); writes out_dir's files.
-
-    methods: the shading methods varied (Gouraud and Phong make the side-by-side figure, Phong the baseline).
-    Returns the CSV's rows as dicts (ssim_exact None where no exact image applies).
-    """
+        device: Optional[str] = None) -> list[dict]:
+    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files.
+    Returns the CSV's rows as dicts (ssim_exact None where no exact image applies)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start, cases, rows = time.perf_counter(), [], []
     for name in scenes:
         case = load_case(name)
         case = replace(case, scene=case.scene.with_options(size=size))
-        case_rows, images, device_label = measure(case, frames, device, methods)
+        case_rows, images, device_label = measure(case, frames, device)
         cases, rows = cases + [case], rows + case_rows
-        if "gouraud" in images and "phong" in images:
-            plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
+        plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
     header = (f"Machine: {machine(device_label)}.  \n{size[0]}x{size[1]} pixels; ms: median of {frames} frames "
               f"per variant (one Renderer reused, 8-bit readback included, after a warm-up frame). SSIM, PSNR, max "
@@ -288,13 +301,12 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     parser.add_argument("--size", default="384x384", help="WxH (default 384x384)")
     parser.add_argument("--frames", type=int, default=10)
     parser.add_argument("--device", help="an index or part of a name, as `clshade info` lists them")
-    parser.add_argument("--methods", default=",".join(METHODS), help="shading methods varied (default all)")
     args = parser.parse_args(argv)
     try:
         size = parse_size(args.size)
     except clshade.SceneError as error:
         parser.error(str(error))
-    run(args.scenes or list(DEFAULT_SCENES), size, args.frames, args.out, args.device, args.methods.split(","))
+    run(args.scenes or list(DEFAULT_SCENES), size, args.frames, args.out, args.device)
     print(f"wrote {args.out}/tradeoff.md, tradeoff.csv, pareto.png")
 
 

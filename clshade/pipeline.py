@@ -30,6 +30,16 @@ def _padded(n: int) -> int:
     return max(GROUP, -(-n // GROUP) * GROUP)
 
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+FAR_LIGHT = 1e30   # a point light farther from the eye is moved in to here: same direction, float32-safe
+
+
+def _finite32(values) -> np.ndarray:
+    """Values for a float32 buffer: what exceeds float32 saturates at its maximum instead of becoming inf
+    (inf * 0 would be NaN in the kernels); a shininess of 1e39 or a light of 1e300 stay what they mean."""
+    return np.minimum(np.asarray(values, dtype=np.float64), FLOAT32_MAX)
+
+
 def _float4(rows: np.ndarray, w: float = 0.0) -> np.ndarray:
     out = np.full((len(rows), 4), w, dtype=np.float32)
     out[:, :3] = rows
@@ -56,8 +66,10 @@ class Renderer:
             self.device = device   # shared: its context and built kernels serve several renderers
         else:
             self.device = ComputeDevice(device if isinstance(device, DeviceInfo) else choose_device(device))
-        self._upload_meshes()
+        self.n_vertices = sum(len(mesh.positions) for mesh in self.scene.meshes)
+        self.n_tris = sum(len(mesh.faces) for mesh in self.scene.meshes)
         self._size_frame(crop)
+        self._upload_meshes()
         self._upload_view()
         self._upload_lights()
 
@@ -70,7 +82,24 @@ class Renderer:
         return cl.Buffer(self.device.context, flags | MF.COPY_HOST_PTR, hostbuf=array)
 
     def _empty(self, nbytes: int) -> cl.Buffer:
+        device = self.device.info.device
+        if nbytes > device.max_mem_alloc_size:
+            # refused here, with a message, rather than by the OpenCL runtime (or not at all)
+            raise DeviceError(f"{self.scene.name}: a buffer of {nbytes / 2**20:.0f} MiB exceeds what "
+                              f"{self.device.info.name} allocates at once ({device.max_mem_alloc_size / 2**20:.0f} "
+                              f"MiB): use a smaller image or mesh")
         return cl.Buffer(self.device.context, MF.READ_WRITE, max(nbytes, 16))
+
+    def _check_memory(self, n_pixels: int) -> None:
+        """Refuses a frame whose buffers cannot fit the device, before allocating any of them."""
+        per_pixel = 4 + 8 + 16 + 4          # visibility buffer (id, barycentrics), float4 and uchar4 images
+        per_vertex, per_tri = 4 * 16 + 16 + 16 + 4, 16 + 16 + 16 + 16 + layout.raster_tri_dtype.itemsize
+        need = n_pixels * per_pixel + self.n_vertices * per_vertex + self.n_tris * per_tri
+        have = self.device.info.device.global_mem_size
+        if need > have:
+            raise DeviceError(f"{self.scene.name}: this frame needs about {need / 2**20:.0f} MiB of device "
+                              f"memory, {self.device.info.name} has {have / 2**20:.0f} MiB: use a smaller image "
+                              f"or mesh")
 
     def _upload_meshes(self) -> None:
         """Concatenates the meshes, each recentred on its bounding-box centre in float64 (so float32 positions
@@ -90,7 +119,6 @@ class Renderer:
             faces.append(face)
             face_normals.append(_float4(mesh.face_normals))
             base += len(mesh.positions)
-        self.n_vertices, self.n_tris = base, sum(len(f) for f in faces)
         self._positions = self._buffer(np.concatenate(positions))
         self._normals_in = self._buffer(np.concatenate(normals))
         self._vertex_mesh = self._buffer(np.concatenate(vertex_mesh))
@@ -110,6 +138,7 @@ class Renderer:
                 and 0 <= y0 and y0 + self.height <= out.height):
             raise ValueError(f"crop {crop}: not a rectangle inside the {out.width}x{out.height} image")
         self._origin = cl.cltypes.make_int2(x0, y0)
+        self._check_memory(self.width * self.height)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
         n_tiles = self.tiles_x * self.tiles_y
         self._tile_counts = self._empty(4 * n_tiles)
@@ -157,26 +186,28 @@ class Renderer:
                 continue
             record = np.zeros((), dtype=layout.light_dtype)
             if light.type == "point":
+                offset = np.asarray(light.position, dtype=np.float64) - eye
+                distance = np.linalg.norm(offset)
                 record["type"] = layout.LIGHT_POINT
-                record["position"][:3] = np.asarray(light.position, dtype=np.float64) - eye
-                record["attenuation"][:3] = light.attenuation
+                record["position"][:3] = offset * (FAR_LIGHT / distance) if distance > FAR_LIGHT else offset
+                record["attenuation"][:3] = _finite32(light.attenuation)
             else:
                 direction = np.asarray(light.direction, dtype=np.float64)
                 record["type"] = layout.LIGHT_DIRECTIONAL
                 record["position"][:3] = direction / np.linalg.norm(direction)
-            record["diffuse"][:3] = light.diffuse
-            record["specular"][:3] = light.specular
+            record["diffuse"][:3] = _finite32(light.diffuse)
+            record["specular"][:3] = _finite32(light.specular)
             direct.append(record)
         self.n_lights = len(direct)
         self._lights = self._buffer(np.array(direct, dtype=layout.light_dtype))
         materials = np.zeros(len(self.scene.meshes), dtype=layout.material_dtype)
         for index, mesh in enumerate(self.scene.meshes):
             m = mesh.material
-            materials[index]["ambient"][:3] = np.asarray(m.ka) * ambient
-            materials[index]["kd"][:3] = m.kd
-            materials[index]["ks"][:3] = m.ks
-            materials[index]["alpha"] = m.shininess
-            materials[index]["beta"] = m.blinn_shininess
+            materials[index]["ambient"][:3] = _finite32(np.asarray(m.ka) * ambient)
+            materials[index]["kd"][:3] = _finite32(m.kd)
+            materials[index]["ks"][:3] = _finite32(m.ks)
+            materials[index]["alpha"] = _finite32(m.shininess)
+            materials[index]["beta"] = _finite32(m.blinn_shininess)
         self._materials = self._buffer(materials)
 
     # -- a frame ------------------------------------------------------------------------------------------
@@ -201,16 +232,26 @@ class Renderer:
         renormalize, kernels).
         """
         variant = self.variant(dtype=dtype, method=method, model=model, **options)
-        queue, dev = self.device.queue, self.device
+        self._rasterize(variant, variant.raster_options())
+        return self._shade(variant)
+
+    def coverage_counts(self, **options: object) -> np.ndarray:
+        """A debug output: (height, width) int32, how many screen triangles cover each pixel centre, before the
+        depth test (a clipped triangle's pieces count one each). A closed mesh with cull="back" covers each
+        pixel it hides exactly once, and the triangles around a shared edge never both."""
+        variant = self.variant(**options)
+        self._rasterize(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"])
+        return self.triangle_ids()
+
+    def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
+        """Transform, setup, binning and rasterization: the visibility buffer of a frame."""
         self._transform(variant)
         n_raster = self._setup(variant)
         self._bin(variant, n_raster)
-        raster = dev.kernel("raster.cl", "rasterize_tiles", variant.raster_options())
-        raster(queue, (_padded(self.tiles_x * self.tiles_y * TILE_H),), None,
-                               self._raster_tris, self._tile_offsets, self._tile_lists,
-                               np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-                               self._vis_tri, self._vis_bary)
-        return self._shade(variant)
+        raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
+        raster(self.device.queue, (_padded(self.tiles_x * self.tiles_y * TILE_H),), None, self._raster_tris,
+               self._tile_offsets, self._tile_lists, np.int32(self.width), np.int32(self.height),
+               np.int32(self.tiles_x), self._vis_tri, self._vis_bary)
 
     def triangle_ids(self) -> np.ndarray:
         """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel

@@ -1,7 +1,8 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
  * into a visibility buffer (the original triangle index and its perspective-correct barycentrics per pixel).
  * One work-item per row of a tile, so tiles and rows run in parallel and none writes another's pixels.
- * Build options: TILE_W, TILE_H. */
+ * Build options: TILE_W, TILE_H; COVERAGE_COUNT: a debug output instead, how many screen triangles cover each
+ * pixel centre (no depth test), written to vis_tri, so that watertightness can be tested directly. */
 #include "raster_tri.h"
 
 /* floor(a / b) and ceil(a / b) for b > 0: C's division truncates toward zero */
@@ -54,6 +55,9 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         best_z[i] = 2.0f;
         best_tri[i] = -1;
         best_slot[i] = -1;
+#ifdef COVERAGE_COUNT
+        best_tri[i] = 0;    /* the count */
+#endif
     }
 
     for (int k = tile_offsets[tile]; k < tile_offsets[tile + 1]; ++k) {
@@ -76,12 +80,16 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
                       (float)edge_value(&e[1], px, py) * z_over_area.y +
                       (float)edge_value(&e[2], px, py) * z_over_area.z;
             int at = (int)(i - x_first);
+#ifdef COVERAGE_COUNT
+            best_tri[at] += z <= 1.0f;
+#else
             /* nearest wins, the lower triangle index on exact ties; nothing beyond far */
             if (z <= 1.0f && (z < best_z[at] || (z == best_z[at] && rt.tri < best_tri[at]))) {
                 best_z[at] = z;
                 best_tri[at] = rt.tri;
                 best_slot[at] = slot;
             }
+#endif
         }
     }
 

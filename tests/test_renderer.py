@@ -67,3 +67,10 @@ def test_every_shading_option_renders_the_same_picture(device, options):
             renderer.render(**options)
         return
     assert clshade.compare(renderer.render(**options), renderer.render()).ssim > 0.999
+
+
+def test_a_frame_too_large_for_the_device_is_refused_before_allocating(device, monkeypatch):
+    scene = torus_scene(16).with_options(size=(16384, 4096))
+    monkeypatch.setattr(type(device.device), "global_mem_size", property(lambda self: 2 ** 30), raising=False)
+    with pytest.raises(clshade.DeviceError, match="MiB of device memory"):
+        Renderer(scene, device=device)
