@@ -19,6 +19,7 @@ import numpy as np
 
 import clshade
 from clshade.scenefile import parse_size
+from clshade.timing import frame_times_ms
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "scene.toml"
 
@@ -42,13 +43,9 @@ def main() -> None:
             renderer = clshade.Renderer(scene.with_options(size=size, method=method), device=args.device)
             renderer.render(dtype=np.uint8)
             first = time.perf_counter() - start
-            times = []
-            for _ in range(args.frames):
-                start = time.perf_counter()
-                renderer.render(dtype=np.uint8)
-                times.append(time.perf_counter() - start)
+            times = frame_times_ms(renderer, args.frames)
             print(f"{size[0]:>5}x{size[1]:<4} {method:>8} {first * 1e3:>15.1f} "
-                  f"{statistics.median(times) * 1e3:>10.1f} {min(times) * 1e3:>8.1f}")
+                  f"{statistics.median(times):>10.1f} {min(times):>8.1f}")
     print(f"device: {renderer.device.info.label}")
 
 

@@ -178,6 +178,21 @@ CHANGES = [("baseline", {}), ("fast math", {"math": "fast"}), ("float64", {"prec
            ("Gouraud", {"method": "gouraud"}), ("flat", {"method": "flat"})]   # one option off the baseline
 
 
+PAIRS = [("fast / precise math", "math", "fast", "precise", METHODS),
+         ("float64 / float32", "precision", "float64", "float32", METHODS),
+         ("no renormalize / renormalize (Phong shading)", "renormalize", False, True, ("phong",)),
+         ("generic / specialized kernels (Phong shading)", "kernels", "generic", "specialized", ("phong",)),
+         ("generic / specialized kernels (flat, Gouraud)", "kernels", "generic", "specialized", ("flat", "gouraud"))]
+
+
+def _ratios(rows: list[dict], key: str, a, b, methods: Sequence[str]) -> list[float]:
+    """ms(key = a) / ms(key = b) over every pair of rows that differ only in `key` (same scene too)."""
+    same = [k for k in ("scene", *BASELINE) if k != key]
+    ms_b = {tuple(r[k] for k in same): r["ms"] for r in rows if r[key] == b}
+    return [r["ms"] / ms_b[tuple(r[k] for k in same)] for r in rows
+            if r[key] == a and r["method"] in methods and tuple(r[k] for k in same) in ms_b]
+
+
 def _row(rows: list[dict], **options) -> Optional[dict]:
     return next((r for r in rows if all(r[k] == x for k, x in options.items())), None)
 
@@ -196,6 +211,13 @@ def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str)
         base = _row(mine, **BASELINE)
         lines += [f"| {name} | {change} " + _cells(r, base) for change, options in CHANGES
                   if (r := _row(mine, **{**BASELINE, **options})) is not None]
+    lines += ["", "## Time ratios of one option, all scenes", "",
+              "Over every pair of variants that differ only in that option: robust to one noisy measurement.", "",
+              "| ms ratio | median | min | max | pairs |", "| --- |" + " ---: |" * 4]
+    for name, key, a, b, methods in PAIRS:
+        if ratios := _ratios(rows, key, a, b, methods):
+            lines.append(f"| {name} | {statistics.median(ratios):.2f} | {min(ratios):.2f} | {max(ratios):.2f} "
+                         f"| {len(ratios)} |")
     for case in cases:
         mine = sorted(by_scene[case.name], key=lambda r: r["ms"])
         base = _row(mine, **BASELINE)

@@ -13,8 +13,6 @@ densest crop's: a variant that meets the target on the probe meets it on the fra
 from __future__ import annotations
 
 import itertools
-import statistics
-import time
 from dataclasses import dataclass
 from typing import Optional
 
@@ -25,6 +23,7 @@ from clshade.device import ComputeDevice, choose_device
 from clshade.pipeline import Renderer
 from clshade.reference import render_reference
 from clshade.scene import MATHS, METHODS, Scene
+from clshade.timing import median_frame_ms
 
 PROBE_SIDE = 128       # the probe crop's side in pixels (at most the image's)
 TIMED_FRAMES = 3       # full-size frames timed per variant that meets the target, after one warm-up
@@ -108,17 +107,8 @@ def choose_variant(scene: Scene, min_ssim: float, *, device: Optional[str] = Non
         best = max(scores, key=lambda score: score[1])
         return Choice(min_ssim, Measurement(*best), tuple(Measurement(*s) for s in scores), crop)
     full = Renderer(scene, device=compute)
-    measured = [Measurement(options, ssim, _median_ms(full, options) if ssim >= min_ssim else None)
-                for options, ssim in scores]
+    measured = [Measurement(options, ssim, median_frame_ms(full, TIMED_FRAMES, **options) if ssim >= min_ssim
+                            else None) for options, ssim in scores]
     chosen = min((m for m in measured if m.ms is not None), key=lambda m: m.ms)
     return Choice(min_ssim, chosen, tuple(measured), crop)
 
-
-def _median_ms(renderer: Renderer, options: dict) -> float:
-    renderer.render(dtype=np.uint8, **options)
-    times = []
-    for _ in range(TIMED_FRAMES):
-        start = time.perf_counter()
-        renderer.render(dtype=np.uint8, **options)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) * 1e3

@@ -1,0 +1,25 @@
+"""Frame timing as every benchmark reports it: the median of several frames after a warm-up, the Renderer
+reused and the readback of the 8-bit image included."""
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from clshade.pipeline import Renderer
+
+
+def frame_times_ms(renderer: Renderer, frames: int = 10, **options: object) -> list[float]:
+    """Wall times in ms of `frames` frames drawn with `options`, after one untimed warm-up frame."""
+    renderer.render(dtype=np.uint8, **options)
+    times = []
+    for _ in range(frames):
+        start = time.perf_counter()
+        renderer.render(dtype=np.uint8, **options)
+        times.append((time.perf_counter() - start) * 1e3)
+    return times
+
+
+def median_frame_ms(renderer: Renderer, frames: int = 10, **options: object) -> float:
+    return statistics.median(frame_times_ms(renderer, frames, **options))
