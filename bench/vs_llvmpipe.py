@@ -1,0 +1,79 @@
+"""clshade against OpenGL on Mesa's llvmpipe: the same scene file, the same frames, in one run.
+
+    pip install -e .[bench]        # moderngl; EGL and llvmpipe come from Mesa (Debian: libegl1 libegl-mesa0
+                                   # libgl1-mesa-dri)
+    python bench/vs_llvmpipe.py [SCENE] [--size 1920x1080] [--frames 10] [--device N]
+
+Both warmed up, median of --frames frames each, readback into host memory included for both (clshade's
+dtype=numpy.uint8 image against the peer's RGBA8 read), the default (accurate) variant, for flat, Gouraud and
+Phong shading. It prints both times, their ratio and the SSIM between the two images, so that the speed is
+compared on the same picture. Without SCENE it draws the built-in scene. The peer runs in its own process
+(see gl_peer.py), one after the other, so the two never share the cores.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import clshade
+from clshade.scenefile import parse_size
+from clshade.timing import frame_times_ms
+
+PEER = Path(__file__).resolve().parent / "gl_peer.py"
+
+
+def run_peer(scene_arg: str, size: str, methods: str, frames: int, out: Path) -> dict:
+    done = subprocess.run([sys.executable, str(PEER), scene_arg, "--size", size, "--methods", methods,
+                           "--frames", str(frames), "--out", str(out)], capture_output=True, text=True)
+    if done.returncode != 0:
+        return {"unavailable": f"the peer process failed: {done.stderr.strip().splitlines()[-1:]}"}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scene", nargs="?", type=Path)
+    parser.add_argument("--size", help="replace the scene's output size, e.g. 1920x1080")
+    parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--device")
+    parser.add_argument("--methods", default="flat,gouraud,phong")
+    args = parser.parse_args()
+
+    scene = clshade.load_scene(args.scene) if args.scene else clshade.default_scene()
+    if args.size:
+        scene = scene.with_options(size=parse_size(args.size))
+    out = scene.output
+    size = f"{out.width}x{out.height}"
+    with tempfile.TemporaryDirectory() as folder:
+        peer = run_peer(str(args.scene.resolve()) if args.scene else "builtin", size, args.methods, args.frames,
+                        Path(folder))
+        if "unavailable" in peer:
+            print(f"vs_llvmpipe: the OpenGL peer is unavailable: {peer['unavailable']}", file=sys.stderr)
+            return 2
+        peer_images = {method: np.load(Path(folder) / f"{method}.npy") for method in peer["times"]}
+    renderer = clshade.Renderer(scene, device=args.device)
+    print(f"scene: {args.scene or 'built-in'}, {size}, {sum(len(m.faces) for m in scene.meshes)} triangles, "
+          f"{len(scene.lights)} lights")
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores")
+    print(f"clshade: {renderer.device.info.label}")
+    print(f"peer:    {peer['renderer']}")
+    print(f"{'method':>8} {'clshade ms':>11} {'llvmpipe ms':>12} {'ratio':>6} {'SSIM':>8}")
+    for method in args.methods.split(","):
+        ours_ms = statistics.median(frame_times_ms(renderer, args.frames, method=method))
+        theirs_ms = statistics.median(peer["times"][method])
+        ssim = clshade.compare(renderer.render(method=method, dtype=np.uint8), peer_images[method]).ssim
+        print(f"{method:>8} {ours_ms:>11.1f} {theirs_ms:>12.1f} {ours_ms / theirs_ms:>6.2f} {ssim:>8.4f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
