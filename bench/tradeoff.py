@@ -34,6 +34,7 @@ from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import render_reference
 from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
+from clshade.timing import median_frame_ms
 from exact_sphere import exact_sphere
 
 matplotlib.use("Agg")
@@ -118,16 +119,6 @@ def label(v: dict) -> str:
     return "/".join(parts + ["spec" if v["kernels"] == "specialized" else "gen"])
 
 
-def median_ms(renderer: clshade.Renderer, v: dict, frames: int) -> float:
-    renderer.render(dtype=np.uint8, **v)            # warm-up: builds (or loads) this variant's kernels
-    times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        renderer.render(dtype=np.uint8, **v)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) * 1e3
-
-
 def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict], dict, str]:
     """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label."""
     renderer = clshade.Renderer(case.scene, device=device)
@@ -135,7 +126,7 @@ def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict],
     exact = exact_sphere(case.scene, *case.sphere) if case.sphere else None
     rows, images = [], {"reference": reference}
     for v in variants(renderer.device.info.has_fp64):
-        ms = median_ms(renderer, v, frames)
+        ms = median_frame_ms(renderer, frames, **v)      # warm-up frame (builds the kernels), then the median
         image = renderer.render(dtype=np.float32, **v)
         c = clshade.compare(image, reference)
         rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": ms, "ssim": c.ssim,

@@ -21,13 +21,16 @@ from clshade.transforms import look_at_rotation, normal_matrix, perspective, tra
 from clshade.variant import TILE_H, TILE_W, Variant
 
 GUARD_PX = 2.0 ** 20        # guard band half-width in pixels: snapped coordinates stay below 2^29 grid units
-GROUP = 64                  # global sizes are padded to a multiple of this
+GROUP = 64                  # work-group size of the per-vertex, per-triangle and per-pixel stages
+# per-tile work-items hold a tile of depths in private memory: small groups keep a CPU runtime's per-group
+# private storage small and give the cores many groups to share
+RASTER_GROUP = 4
 
 MF = cl.mem_flags
 
 
-def _padded(n: int) -> int:
-    return max(GROUP, -(-n // GROUP) * GROUP)
+def _padded(n: int, group: int = GROUP) -> int:
+    return max(group, -(-n // group) * group)
 
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -249,9 +252,11 @@ class Renderer:
         n_raster = self._setup(variant)
         self._bin(variant, n_raster)
         raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
-        raster(self.device.queue, (_padded(self.tiles_x * self.tiles_y * TILE_H),), None, self._raster_tris,
-               self._tile_offsets, self._tile_lists, np.int32(self.width), np.int32(self.height),
-               np.int32(self.tiles_x), self._vis_tri, self._vis_bary)
+        n_tiles = self.tiles_x * self.tiles_y
+        raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
+               self._tile_offsets,
+               self._tile_lists, np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
+               np.int32(n_tiles), self._vis_tri, self._vis_bary)
 
     def triangle_ids(self) -> np.ndarray:
         """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
@@ -262,7 +267,7 @@ class Renderer:
 
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
-        kernel(self.device.queue, (_padded(self.n_vertices),), None,
+        kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
                                    np.int32(self.n_vertices), self._positions, self._normals_in,
                                    self._vertex_mesh, self._xforms, self._materials, self._lights,
                                    np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors)
@@ -275,7 +280,7 @@ class Renderer:
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
         while True:
             cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
-            kernel(queue, (_padded(self.n_tris),), None, np.int32(self.n_tris), self._faces,
+            kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
                                     self._clip, self._world, self._face_normals, self._xforms, self._materials,
                                     self._lights, np.int32(self.n_lights), np.int32(out.width),
                                     np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
@@ -296,7 +301,7 @@ class Renderer:
         cl.enqueue_fill_buffer(queue, self._tile_counts, np.int32(0), 0, 4 * n_tiles)
 
         def run(write_pass: int) -> None:
-            kernel(queue, (_padded(n_raster),), None, self._raster_tris, np.int32(n_raster),
+            kernel(queue, (_padded(n_raster),), (GROUP,), self._raster_tris, np.int32(n_raster),
                                   np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
                                   np.int32(write_pass), self._tile_counts, self._tile_cursor, self._tile_lists)
 
@@ -323,7 +328,7 @@ class Renderer:
             self._images[variant.output] = self._empty(4 * np.dtype(dtype).itemsize * n_pixels)
         image_buffer = self._images[variant.output]
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
-        kernel(self.device.queue, (_padded(n_pixels),), None, np.int32(n_pixels),
+        kernel(self.device.queue, (_padded(n_pixels),), (GROUP,), np.int32(n_pixels),
                              self._vis_tri, self._vis_bary, self._faces, self._world, self._normals,
                              self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
                              np.int32(self.n_lights), background, image_buffer)
