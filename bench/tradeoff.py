@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import itertools
 import os
 import platform
 import statistics
@@ -29,6 +28,7 @@ import numpy as np
 from skimage.metrics import structural_similarity
 
 import clshade
+from clshade.choose import candidates
 from clshade.meshes import make_mesh
 from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import render_reference
@@ -105,11 +105,8 @@ def load_case(name: str) -> Case:
 
 
 def variants(has_fp64: bool) -> list[dict]:
-    precisions = ("float32", "float64") if has_fp64 else ("float32",)
-    keys = ("method", "precision", "math", "renormalize", "kernels")
-    return [dict(zip(keys, values)) for values in itertools.product(
-        METHODS, precisions, ("precise", "fast"), (True, False), ("specialized", "generic"))
-        if values[3] or values[0] == "phong"]       # renormalize only changes Phong shading
+    """Every variant of the scene's model (the same set --min-ssim chooses from)."""
+    return candidates(has_fp64)
 
 
 def label(v: dict) -> str:

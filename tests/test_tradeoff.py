@@ -11,7 +11,6 @@ BENCH = Path(__file__).resolve().parent.parent / "bench"
 
 
 def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch):
-    pytest.importorskip("matplotlib")              # the "bench" extra, for the Pareto plot
     monkeypatch.syspath_prepend(str(BENCH))       # bench/ is scripts, not a package: tradeoff imports exact_sphere
     tradeoff = importlib.import_module("tradeoff")
     # The default device only: this tests the script, and the kernel tests already cover each compiler.
