@@ -95,7 +95,7 @@ class Renderer:
 
     def _check_memory(self, n_pixels: int) -> None:
         """Refuses a frame whose buffers cannot fit the device, before allocating any of them."""
-        per_pixel = 4 + 8 + 16 + 4          # visibility buffer (id, barycentrics), float4 and uchar4 images
+        per_pixel = 4 + 8 + 12 + 3          # visibility buffer (id, barycentrics), float and 8-bit RGB images
         per_vertex, per_tri = 4 * 16 + 16 + 16 + 4, 16 + 16 + 16 + 16 + layout.raster_tri_dtype.itemsize
         need = n_pixels * per_pixel + self.n_vertices * per_vertex + self.n_tris * per_tri
         have = self.device.info.device.global_mem_size
@@ -325,13 +325,13 @@ class Renderer:
         n_pixels = self.width * self.height
         dtype = np.uint8 if variant.output == "uint8" else np.float32
         if variant.output not in self._images:
-            self._images[variant.output] = self._empty(4 * np.dtype(dtype).itemsize * n_pixels)
+            self._images[variant.output] = self._empty(3 * np.dtype(dtype).itemsize * n_pixels)
         image_buffer = self._images[variant.output]
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         kernel(self.device.queue, (_padded(n_pixels),), (GROUP,), np.int32(n_pixels),
                              self._vis_tri, self._vis_bary, self._faces, self._world, self._normals,
                              self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
                              np.int32(self.n_lights), background, image_buffer)
-        image = np.empty((self.height, self.width, 4), dtype=dtype)
+        image = np.empty((self.height, self.width, 3), dtype=dtype)
         cl.enqueue_copy(self.device.queue, image, image_buffer)
-        return np.ascontiguousarray(image[:, :, :3])
+        return image

@@ -4,13 +4,14 @@
  * Build options: METHOD_FLAT | METHOD_GOURAUD | METHOD_PHONG, RENORMALIZE, OUTPUT_UCHAR, plus lighting.h's. */
 #include "lighting.h"
 
+/* The image is packed RGB, three values a pixel, as the host returns it: no alpha to read back or strip. */
 #ifdef OUTPUT_UCHAR
-typedef uchar4 pixel_t;
+typedef uchar channel_t;
 /* the PNG's 8-bit value: value * 255 rounded to nearest */
-#define STORE(c) convert_uchar4_sat_rte((float4)((c), 1.0f) * 255.0f)
+#define STORE(c) vstore3(convert_uchar3_sat_rte((c) * 255.0f), pixel, image)
 #else
-typedef float4 pixel_t;
-#define STORE(c) ((float4)((c), 1.0f))
+typedef float channel_t;
+#define STORE(c) vstore3((c), pixel, image)
 #endif
 
 #ifndef METHOD_FLAT
@@ -33,18 +34,18 @@ __kernel void shade_pixels(int n_pixels,
                            __global const material_t *materials,
                            __global const light_t *lights, int n_lights,
                            float4 background,
-                           __global pixel_t *image)
+                           __global channel_t *image)
 {
     int pixel = get_global_id(0);
     if (pixel >= n_pixels)
         return;
     int t = vis_tri[pixel];
     if (t < 0) {
-        image[pixel] = STORE(background.xyz);
+        STORE(background.xyz);
         return;
     }
 #ifdef METHOD_FLAT
-    image[pixel] = STORE(tri_colors[t].xyz);
+    STORE(tri_colors[t].xyz);
 #else
     int4 f = faces[t];
     float2 b12 = vis_bary[pixel];
@@ -76,6 +77,6 @@ __kernel void shade_pixels(int n_pixels,
 #endif
     real3 color = illuminate(p, n, m, lights, n_lights);
 #endif
-    image[pixel] = STORE(convert_float3(clamp(color, (real)0, (real)1)));
+    STORE(convert_float3(clamp(color, (real)0, (real)1)));
 #endif
 }

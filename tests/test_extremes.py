@@ -21,7 +21,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 import pytest
 
-from clshade import Renderer, compare
+from clshade import Renderer, compare, load_scene
 from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.procedural import grid_faces, torus, uv_sphere
@@ -213,10 +213,12 @@ def cancelling_faces(both: bool = True) -> Scene:
     return quad_scene([mesh(TRIANGLE, [[0, 1, 2]], normals="face")])
 
 
-def isolated_vertices(far: float = 3.0) -> Scene:
+def isolated_vertices(far: Optional[float] = 3.0) -> Scene:
+    # vertices no face uses (normal 0): inside the square, away from it, and on a used vertex's position
     positions, faces = QUAD
-    unused = [[0.5, 0.5, 0.0], [far, -2.0, 1.0], [-1.0, -1.0, 0.0]]   # the last one at a used vertex's position
-    return quad_scene([mesh(np.concatenate([positions, unused]), faces)])
+    if far is not None:
+        positions = np.concatenate([positions, [[0.5, 0.5, 0.0], [far, -2.0, 1.0], [-1.0, -1.0, 0.0]]])
+    return quad_scene([mesh(positions, faces)])
 
 
 DEGENERATE_FACES = [[0, 0, 1], [1, 0, 3], [2, 2, 2]]   # repeated vertices; v1, v0, v3 are collinear
@@ -257,8 +259,8 @@ def slivers() -> Scene:
     return quad_scene([mesh(positions, facing(positions, faces, (0, 0, 1)))])
 
 
-def sub_pixel_grid(cells: int = 32, half: float = 0.4) -> Scene:
-    # 2 * 32^2 triangles over 7.6 x 7.6 pixels: each about a quarter of a pixel across
+def sub_pixel_grid(cells: int = 24, half: float = 0.4) -> Scene:
+    # 2 * 24^2 triangles over 7.6 x 7.6 pixels: each about a third of a pixel across
     s = np.linspace(-half, half, cells + 1)
     x, y = np.meshgrid(s, s, indexing="ij")
     positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
@@ -266,10 +268,10 @@ def sub_pixel_grid(cells: int = 32, half: float = 0.4) -> Scene:
     return quad_scene([mesh(positions, facing(positions, faces, (0, 0, 1)))])
 
 
-def sub_pixel_scattered(count: int = 300) -> Scene:
+def sub_pixel_scattered(count: int = 600) -> Scene:
     rng = np.random.default_rng(4)
     centres = rng.uniform([-1.5, -1.5, -0.5], [1.5, 1.5, 0.5], size=(count, 1, 3))
-    corners = centres + rng.uniform(-0.02, 0.02, size=(count, 3, 3))       # about 0.3 pixels across
+    corners = centres + rng.uniform(-0.03, 0.03, size=(count, 3, 3))       # about half a pixel across
     positions = corners.reshape(-1, 3)
     faces = np.arange(3 * count).reshape(-1, 3)
     return quad_scene([mesh(positions, facing(positions, faces, (0, 0, 1)))])
@@ -292,9 +294,9 @@ def huge_quad(pixels: float) -> Scene:
 
 
 def huge_edge_across(pixels: float) -> Scene:
-    # a triangle `pixels` across with one edge crossing the image at an angle through no special point
+    # a triangle `pixels` across with one edge crossing the image, through no special point at no special angle
     r = screen_units(pixels)
-    positions = [[-r, -0.37 * r + 0.123, 0.0], [r, 0.29 * r - 0.061, 0.0], [0.0, r, 0.0]]
+    positions = [[-r, 0.123 - 0.37 * r, 0.0], [r, 0.123 + 0.37 * r, 0.0], [-r, r, 0.0]]
     return quad_scene([mesh(positions, [[0, 1, 2]])])
 
 
@@ -314,7 +316,8 @@ def vertex_on_near_plane() -> Scene:
 
 
 def vertex_at_eye() -> Scene:
-    # clip w = 0 at the eye vertex: it is clipped away by the near plane, the rest is drawn
+    # clip w = 0 at the eye vertex, which the near plane clips away. A plane through the eye is seen edge-on,
+    # so what is left projects to a line: nothing may be drawn (and nothing divided by w = 0)
     return quad_scene([mesh([[-1.0, -1.0, 0.0], [1.0, -0.5, 0.0], [0.0, 0.0, 3.0]], [[0, 1, 2]])])
 
 
@@ -340,7 +343,7 @@ def crossing_far() -> Scene:
 
 def offset_scene(offset=(0.0, 0.0, 0.0), scale: float = 1.0, by_matrix: bool = False) -> Scene:
     offset = np.asarray(offset, dtype=np.float64)
-    positions, faces = torus(32, 16)
+    positions, faces = torus(24, 12)
     material = Material(ka=(0.3, 0.3, 0.3), kd=(0.7, 0.4, 0.2), ks=(0.6, 0.6, 0.6))
     if by_matrix:
         matrix = np.eye(4)
@@ -378,7 +381,9 @@ def one_pixel() -> Scene:
 
 
 def one_row() -> Scene:
-    return quad_scene([square()], width=48, height=1)
+    # fov_y 60 and an aspect of 48: a strip 60 wide at distance 3 spans 17 of the 48 pixels
+    positions, faces = QUAD
+    return quad_scene([mesh(positions * [30.0, 1.0, 1.0], faces)], width=48, height=1)
 
 
 def narrow_fov() -> Scene:
@@ -500,17 +505,19 @@ def draws_nothing(frame: Frame) -> None:
     assert_close(frame.image, np.float32(BACKGROUND), 0.0, f"{frame.where()}: image")
 
 
-def same_image_as(build_scene: Callable[[], Scene], atol: Optional[float] = None) -> Check:
-    """The image equals clshade's image of another scene: bit for bit, or within atol (EXACT if "exact")."""
+def same_image_as(build_scene: Callable[[], Scene], atol=None) -> Check:
+    """The image equals clshade's image of another scene: bit for bit, or within atol (a number, or a number
+    per build)."""
     def check(frame: Frame) -> None:
         other = frame.render(build_scene)
-        if atol is None:
+        tolerance = atol[frame.build] if isinstance(atol, dict) else atol
+        if tolerance is None:
             differ = np.argwhere(np.any(frame.image != other, axis=-1))
             assert len(differ) == 0, (f"{frame.where()}: {len(differ)} pixels differ from {build_scene}, first "
                                       f"(row, col) {differ[0].tolist()}: {frame.image[tuple(differ[0])]} vs "
                                       f"{other[tuple(differ[0])]}")
         else:
-            assert_close(frame.image, other, atol, f"{frame.where()}: against {build_scene}")
+            assert_close(frame.image, other, tolerance, f"{frame.where()}: against {build_scene}")
     return check
 
 
@@ -650,7 +657,7 @@ CASES = [
     Case("light-1e30", P(bright_light, 1e30), (for_methods(["flat", "phong"], saturated_or_ambient(SURFACE, LAMP_RIG)),)),
     Case("light-3e38-sum-overflows", P(bright_light, 3e38),
          (for_methods(["flat", "phong"], saturated_or_ambient(SURFACE, LAMP_RIG)),)),
-    Case("300-point-lights", many_lights, (uses_the_generic_kernel,), metric="ssim"),
+    Case("300-point-lights", many_lights, (uses_the_generic_kernel,)),
     Case("no-lights", no_lights, (covered_pixels_are((0.0, 0.0, 0.0), atol=0.0),)),
     # shininess
     Case("shininess-0", P(shininess, 0.0), (covered_pixels_are(FULL_HIGHLIGHT),)),
@@ -669,15 +676,16 @@ CASES = [
          (for_methods(["phong"], pixel_as_in(P(zero_interpolated_normal, "face"))),)),
     Case("cancelling-vertex-normals", cancelling_faces, (same_image_as(P(cancelling_faces, False), atol=1e-5),),
          coverage=()),
-    Case("isolated-vertices", isolated_vertices, (same_image_as(P(isolated_vertices, 0.0), atol=1e-5),)),
+    Case("isolated-vertices", isolated_vertices, (same_image_as(P(isolated_vertices, None), atol=1e-5),)),
+    Case("isolated-vertex-1e6-away", P(isolated_vertices, 1e6),
+         (same_image_as(P(isolated_vertices, None), atol=MAX_ABS),)),
     Case("degenerate-faces-in-mesh", degenerate_faces_in_mesh, (same_image_as(P(degenerate_faces_in_mesh, False)),),
          coverage=(coverage_as_in(P(degenerate_faces_in_mesh, False)),)),
     # rasterization
     Case("degenerate-triangles-only", degenerate_only, (draws_nothing,), coverage=(no_pixel,)),
     Case("edge-on-triangle", edge_on, (not_drawn(2),), coverage=(coverage_as_in(P(edge_on, False)),)),
-    Case("slivers", slivers, coverage=(at_most_once, coverage_as_in(P(quad_scene, [square()]))),
-         metric="ssim"),
-    Case("sub-pixel-grid", sub_pixel_grid, metric="ssim",
+    Case("slivers", slivers, coverage=(at_most_once, coverage_as_in(P(quad_scene, [square()])))),
+    Case("sub-pixel-grid", sub_pixel_grid,
          coverage=(at_most_once, coverage_as_in(P(quad_scene, [square(0.4)])))),
     Case("sub-pixel-scattered", sub_pixel_scattered, coverage=()),
     Case("huge-triangle-1e6-px", P(huge_triangle, 1e6), coverage=(every_pixel_once,)),
@@ -688,7 +696,7 @@ CASES = [
     # clipping
     Case("triangle-in-near-plane", in_near_plane, (drawn_by(range(2, 4)),), coverage=()),
     Case("vertex-on-near-plane", vertex_on_near_plane, coverage=()),
-    Case("vertex-at-eye", vertex_at_eye, coverage=()),
+    Case("vertex-at-eye", vertex_at_eye, (draws_nothing,), coverage=(no_pixel,)),
     Case("behind-eye", behind_eye, (draws_nothing,), coverage=(no_pixel,)),
     Case("beyond-far", beyond_far, (draws_nothing,), coverage=(no_pixel,)),
     Case("crossing-far", crossing_far, coverage=()),
@@ -709,9 +717,8 @@ CASES = [
     Case("image-48x1", one_row),
     Case("fov-1e-3", narrow_fov),
     Case("fov-179.9", wide_fov, coverage=()),
-    Case("non-uniform-scale", stretched, (for_methods(["flat"], same_image_as(P(stretched, True), atol=1e-4)),),
-         metric="ssim"),
-    Case("mirror-culled-by-screen-winding", mirrored, (drawn_triangles_face_away,), metric="ssim", coverage=()),
+    Case("non-uniform-scale", stretched, (for_methods(["flat"], same_image_as(P(stretched, True), atol=1e-4)),)),
+    Case("mirror-culled-by-screen-winding", mirrored, (drawn_triangles_face_away,), coverage=()),
 ]
 
 
@@ -783,6 +790,16 @@ def test_extreme_coverage(device, case, build):
                               f"{expected[tuple(differ[0])]}")
     for check in case.coverage:
         check(counts)
+
+
+def test_a_scene_file_can_ask_for_a_beta_past_float32(tmp_path):
+    # The loader refuses shininess whose default beta, 4 * alpha, overflows float64, but not one whose beta
+    # overflows only float32: that is the scene of "shininess-1e38-beta-4e38", and it must render finitely.
+    path = tmp_path / "scene.toml"
+    path.write_text("[output]\nwidth = 8\nheight = 8\n[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n"
+                    "[[mesh]]\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\nfaces = [[0, 1, 2]]\n"
+                    "[mesh.material]\nshininess = 1e38\n")
+    assert load_scene(path).meshes[0].material.blinn_shininess == 4e38 > float(np.finfo(np.float32).max)
 
 
 def test_the_robustness_table_lists_every_case():
