@@ -111,7 +111,9 @@ class Renderer:
         self._centres = []
         base = 0
         for index, mesh in enumerate(self.scene.meshes):
-            centre = (mesh.positions.min(axis=0) + mesh.positions.max(axis=0)) / 2.0
+            # the bounding box of the vertices faces use: an unused vertex far away must not coarsen the rest
+            used = mesh.positions[np.unique(mesh.faces)]
+            centre = (used.min(axis=0) + used.max(axis=0)) / 2.0
             self._centres.append(centre)
             positions.append(_float4(mesh.positions - centre, 1.0))
             normals.append(_float4(mesh.vertex_normals))

@@ -34,16 +34,17 @@ MODELS = ("phong", "blinn-phong")
 BUILDS = ("precise", "fast")
 
 # Agreement with the float64 reference. A precise build differs from it by float32 rounding only: in these
-# hand-made scenes no pixel centre lies within rounding of an edge, so what is left is the lighting's rounding,
-# far below 2e-3 (half an 8-bit step). Fast math computes lengths and powers with native_sqrt and native_powr,
-# whose accuracy OpenCL leaves to the implementation: 2e-2 (five 8-bit steps). Scenes with many triangles are
-# compared by SSIM instead, because there a one-ulp difference may give a pixel to the neighbouring triangle
-# (a hard colour step in flat and Gouraud shading).
+# hand-sized scenes no pixel centre lies within rounding of an edge, so what is left is the lighting's rounding
+# (about 1e-6), far below 2e-3 (half an 8-bit step). Fast math computes lengths and powers with native_sqrt and
+# native_powr, whose accuracy OpenCL leaves to the implementation: 2e-2 (five 8-bit steps). The larger 48 x 48
+# torus images are compared by SSIM instead: with many edges, a one-ulp difference may give a pixel to the
+# neighbouring triangle (a hard colour step in flat and Gouraud shading).
 MAX_ABS = {"precise": 2e-3, "fast": 2e-2}
 MIN_SSIM = {"precise": 0.99, "fast": 0.98}
 # A case's own result is a value the equations give in closed form; this allows for the float32 rounding of
 # the lighting sum (precise) and for native_ functions (fast).
 EXACT = {"precise": 1e-5, "fast": 1e-4}
+HUGE_MAX_ABS = {"precise": 2e-2, "fast": 2e-2}   # see the huge-triangle cases
 
 BACKGROUND = (0.05, 0.1, 0.15)
 CENTRE = (16, 16)            # (column, row) of the centre pixel of the 33 x 33 images: on the view axis
@@ -462,7 +463,7 @@ def assert_close(actual: np.ndarray, expected, atol: float, what: str) -> None:
     actual = np.asarray(actual, dtype=np.float64)
     error = np.abs(actual - np.broadcast_to(expected, actual.shape))
     if error.size and error.max() > atol:
-        at = np.unravel_index(np.argmax(error), error.shape)
+        at = tuple(int(k) for k in np.unravel_index(np.argmax(error), error.shape))   # (..., channel)
         raise AssertionError(f"{what}: max abs error {error.max():.3g} > {atol:.3g} at {at}: got "
                              f"{actual[at[:-1]] if actual.ndim > 1 else actual}, expected "
                              f"{np.broadcast_to(expected, actual.shape)[at[:-1]]}")
@@ -479,7 +480,8 @@ def for_methods(methods: Sequence[str], check: Check) -> Check:
 def covered_pixels_are(colour, atol: Optional[float] = None) -> Check:
     def check(frame: Frame) -> None:
         assert frame.covered.any(), f"{frame.where()}: nothing drawn"
-        assert_close(frame.image[frame.covered], colour, atol or frame.atol, f"{frame.where()}: covered pixels")
+        tolerance = frame.atol if atol is None else atol
+        assert_close(frame.image[frame.covered], colour, tolerance, f"{frame.where()}: covered pixels")
     return check
 
 
@@ -487,7 +489,8 @@ def pixel_is(colour, at=CENTRE, atol: Optional[float] = None) -> Check:
     def check(frame: Frame) -> None:
         i, j = at
         assert frame.ids[j, i] >= 0, f"{frame.where()}: pixel {at} is not covered"
-        assert_close(frame.image[j, i][None], colour, atol or frame.atol, f"{frame.where()}: pixel {at}")
+        tolerance = frame.atol if atol is None else atol
+        assert_close(frame.image[j, i][None], colour, tolerance, f"{frame.where()}: pixel {at}")
     return check
 
 
@@ -635,6 +638,8 @@ class Case:
     expect: tuple[Check, ...] = ()
     metric: Optional[str] = "max_abs"
     coverage: Optional[tuple[Callable[[np.ndarray], None], ...]] = None
+    max_abs: Optional[dict] = None          # a tolerance other than MAX_ABS, with the reason at the case
+    coverage_slack_px: int = 0              # coverage may differ this close to an edge of the reference's
 
 
 P = functools.partial
@@ -654,7 +659,8 @@ CASES = [
     Case("light-on-surface-inverse-square", P(light_on_surface, (0.0, 0.0, 1.0)), (pixel_is(AMBIENT_ONLY),)),
     Case("light-1e-3-away-inverse-square", light_very_close,
          (for_methods(["gouraud", "phong"], pixel_is((1.0, 1.0, 1.0))),)),
-    Case("light-1e30", P(bright_light, 1e30), (for_methods(["flat", "phong"], saturated_or_ambient(SURFACE, LAMP_RIG)),)),
+    Case("light-1e30", P(bright_light, 1e30),
+         (for_methods(["flat", "phong"], saturated_or_ambient(SURFACE, LAMP_RIG)),)),
     Case("light-3e38-sum-overflows", P(bright_light, 3e38),
          (for_methods(["flat", "phong"], saturated_or_ambient(SURFACE, LAMP_RIG)),)),
     Case("300-point-lights", many_lights, (uses_the_generic_kernel,)),
@@ -688,11 +694,19 @@ CASES = [
     Case("sub-pixel-grid", sub_pixel_grid,
          coverage=(at_most_once, coverage_as_in(P(quad_scene, [square(0.4)])))),
     Case("sub-pixel-scattered", sub_pixel_scattered, coverage=()),
-    Case("huge-triangle-1e6-px", P(huge_triangle, 1e6), coverage=(every_pixel_once,)),
-    Case("huge-quad-1e6-px", P(huge_quad, 1e6), coverage=(every_pixel_once,)),
-    Case("huge-edge-across-1e6-px", P(huge_edge_across, 1e6), coverage=()),
-    Case("beyond-guard-band-1e8-px", P(huge_quad, 1e8), coverage=(every_pixel_once,)),
-    Case("beyond-guard-band-edge-1e8-px", P(huge_edge_across, 1e8), coverage=()),
+    # Phong shading interpolates the world position from float32 barycentrics of the whole triangle: across a
+    # triangle 1e6 px wide a barycentric ulp (6e-8) is 0.06 px, and the shading point lands up to ~0.2 px off
+    # (colour errors up to ~1e-2 here). Coverage stays exact: the edge functions are exact integers.
+    Case("huge-triangle-1e6-px", P(huge_triangle, 1e6), coverage=(every_pixel_once,), max_abs=HUGE_MAX_ABS),
+    Case("huge-quad-1e6-px", P(huge_quad, 1e6), coverage=(every_pixel_once,), max_abs=HUGE_MAX_ABS),
+    Case("huge-edge-across-1e6-px", P(huge_edge_across, 1e6), coverage=(), max_abs=HUGE_MAX_ABS),
+    # Beyond the 2^20 px guard band a triangle is clipped in float32 clip space: its vertices themselves carry
+    # 2^-24 of their distance (6 px at 1e8 px) of rounding, so an edge through the image is placed to within a
+    # few pixels and Phong's shading point to within tens. Defined there: finite, every pixel inside covered
+    # once, edges within 8 px of the float64 reference's; no agreement of the colours is claimed.
+    Case("beyond-guard-band-1e8-px", P(huge_quad, 1e8), coverage=(every_pixel_once,), metric=None),
+    Case("beyond-guard-band-edge-1e8-px", P(huge_edge_across, 1e8), coverage=(at_most_once,), metric=None,
+         coverage_slack_px=8),
     # clipping
     Case("triangle-in-near-plane", in_near_plane, (drawn_by(range(2, 4)),), coverage=()),
     Case("vertex-on-near-plane", vertex_on_near_plane, coverage=()),
@@ -752,10 +766,29 @@ def renderer_for(device, build_scene: Callable[[], Scene]) -> Renderer:
 def assert_agrees_with_reference(frame: Frame) -> None:
     reference = reference_image(frame.case.scene, frame.method, frame.model)
     if frame.case.metric == "max_abs":
-        assert_close(frame.image, reference, MAX_ABS[frame.build], f"{frame.where()}: against the reference")
+        tolerance = (frame.case.max_abs or MAX_ABS)[frame.build]
+        assert_close(frame.image, reference, tolerance, f"{frame.where()}: against the reference")
     elif frame.case.metric == "ssim":
         result = compare(frame.image, reference)
         assert result.ssim >= MIN_SSIM[frame.build], f"{frame.where()}: against the reference: {result}"
+
+
+def near_an_edge(coverage: np.ndarray, pixels: int) -> np.ndarray:
+    """Pixels within `pixels` (Chebyshev distance) of one whose coverage differs from a neighbour's."""
+    edge = np.zeros(coverage.shape, dtype=bool)
+    edge[:, 1:] |= coverage[:, 1:] != coverage[:, :-1]
+    edge[:, :-1] |= coverage[:, 1:] != coverage[:, :-1]
+    edge[1:] |= coverage[1:] != coverage[:-1]
+    edge[:-1] |= coverage[1:] != coverage[:-1]
+    near = edge.copy()
+    for _ in range(pixels):
+        grown = near.copy()
+        grown[1:] |= near[:-1]
+        grown[:-1] |= near[1:]
+        grown[:, 1:] |= near[:, :-1]
+        grown[:, :-1] |= near[:, 1:]
+        near = grown
+    return near if pixels else np.zeros(coverage.shape, dtype=bool)
 
 
 RUNS = [(case, method, model, build) for case in CASES for build in BUILDS for method in METHODS for model in MODELS]
@@ -784,7 +817,7 @@ COVERAGE_CASES = [(case, build) for case in CASES if case.coverage is not None f
 def test_extreme_coverage(device, case, build):
     counts = renderer_for(device, case.scene).coverage_counts(math=build)
     expected = coverage_reference(scene(case.scene))
-    differ = np.argwhere(counts != expected)
+    differ = np.argwhere((counts != expected) & ~near_an_edge(expected, case.coverage_slack_px))
     assert len(differ) == 0, (f"{case.name} {build}: coverage differs from the reference at {len(differ)} pixels, "
                               f"first (row, col) {differ[0].tolist()}: {counts[tuple(differ[0])]} vs "
                               f"{expected[tuple(differ[0])]}")
