@@ -129,10 +129,12 @@ def kernel_source(file_name: str, _seen: Optional[set[str]] = None) -> str:
 class ComputeDevice:
     """One device's context, in-order queue and cache of built programs."""
 
-    def __init__(self, info: DeviceInfo):
+    def __init__(self, info: DeviceInfo, *, profile: bool = False):
         self.info = info
+        self.profile = profile   # profiling events on the queue, for per-stage times (benchmarks)
         self.context = cl.Context([info.device])
-        self.queue = cl.CommandQueue(self.context)
+        properties = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
+        self.queue = cl.CommandQueue(self.context, properties=properties)
         self._kernels: OrderedDict[tuple[str, str, tuple[str, ...]], cl.Kernel] = OrderedDict()
         self.builds = 0   # programs compiled by this device object, for tests and benchmarks
 

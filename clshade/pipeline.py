@@ -248,17 +248,33 @@ class Renderer:
         self._rasterize(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"])
         return self.triangle_ids()
 
+    def stage_times_ms(self) -> dict[str, float]:
+        """The last frame's device time per stage (transform, setup, bin, raster, shade, readback) in ms, from
+        OpenCL profiling events: the Renderer's ComputeDevice must have been made with profile=True."""
+        if not self.device.profile:
+            raise DeviceError("stage times need a profiling queue: Renderer(scene, device=ComputeDevice(info, "
+                              "profile=True))")
+        times: dict[str, float] = {}
+        for stage, event in self._timeline:
+            times[stage] = times.get(stage, 0.0) + (event.profile.end - event.profile.start) * 1e-6
+        return times
+
+    def _record(self, stage: str, event: cl.Event) -> None:
+        if self.device.profile:
+            self._timeline.append((stage, event))
+
     def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
         """Transform, setup, binning and rasterization: the visibility buffer of a frame."""
+        self._timeline: list[tuple[str, cl.Event]] = []
         self._transform(variant)
         n_raster = self._setup(variant)
         self._bin(variant, n_raster)
         raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
         n_tiles = self.tiles_x * self.tiles_y
-        raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
+        self._record("raster", raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
                self._tile_offsets,
                self._tile_lists, np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-               np.int32(n_tiles), self._vis_tri, self._vis_bary)
+               np.int32(n_tiles), self._vis_tri, self._vis_bary))
 
     def triangle_ids(self) -> np.ndarray:
         """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
@@ -269,10 +285,10 @@ class Renderer:
 
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
-        kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
+        self._record("transform", kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
                                    np.int32(self.n_vertices), self._positions, self._normals_in,
                                    self._vertex_mesh, self._xforms, self._materials, self._lights,
-                                   np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors)
+                                   np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors))
 
     def _setup(self, variant: Variant) -> int:
         """Runs setup until the clipped triangles' overflow fits; returns the number of raster triangles."""
@@ -282,12 +298,12 @@ class Renderer:
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
         while True:
             cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
-            kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
+            self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
                                     self._clip, self._world, self._face_normals, self._xforms, self._materials,
                                     self._lights, np.int32(self.n_lights), np.int32(out.width),
                                     np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
                                     self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
-                                    self._tri_normals, self._tri_colors)
+                                    self._tri_normals, self._tri_colors))
             overflow = np.zeros(1, dtype=np.int32)
             cl.enqueue_copy(queue, overflow, self._overflow_count)
             if overflow[0] <= self._overflow_capacity:
@@ -303,9 +319,9 @@ class Renderer:
         cl.enqueue_fill_buffer(queue, self._tile_counts, np.int32(0), 0, 4 * n_tiles)
 
         def run(write_pass: int) -> None:
-            kernel(queue, (_padded(n_raster),), (GROUP,), self._raster_tris, np.int32(n_raster),
+            self._record("bin", kernel(queue, (_padded(n_raster),), (GROUP,), self._raster_tris, np.int32(n_raster),
                                   np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-                                  np.int32(write_pass), self._tile_counts, self._tile_cursor, self._tile_lists)
+                                  np.int32(write_pass), self._tile_counts, self._tile_cursor, self._tile_lists))
 
         run(0)
         counts = np.empty(n_tiles, dtype=np.int32)
@@ -330,10 +346,10 @@ class Renderer:
             self._images[variant.output] = self._empty(3 * np.dtype(dtype).itemsize * n_pixels)
         image_buffer = self._images[variant.output]
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
-        kernel(self.device.queue, (_padded(n_pixels),), (GROUP,), np.int32(n_pixels),
+        self._record("shade", kernel(self.device.queue, (_padded(n_pixels),), (GROUP,), np.int32(n_pixels),
                              self._vis_tri, self._vis_bary, self._faces, self._world, self._normals,
                              self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
-                             np.int32(self.n_lights), background, image_buffer)
+                             np.int32(self.n_lights), background, image_buffer))
         image = np.empty((self.height, self.width, 3), dtype=dtype)
-        cl.enqueue_copy(self.device.queue, image, image_buffer)
+        self._record("readback", cl.enqueue_copy(self.device.queue, image, image_buffer))
         return image

@@ -8,16 +8,17 @@
 #include "raster_tri.h"
 
 /* Narrows [*lo, *hi] to the pixels i of one row inside an edge: E(i) + bias = k - step i >= 0, with k the
- * biased edge value at pixel 0 of the row. A float quotient places the bound, exact integer tests settle it
- * (the quotient is off by at most one pixel: |k / step| < 2^22 and float keeps 24 bits). */
-inline void clip_span(long k, long step, long *lo, long *hi)
+ * biased edge value at pixel 0 of the row. A float quotient (k times the triangle's 1 / step) places the
+ * bound, exact integer tests settle it: where the bound falls inside the image (below 2^14) float's 24 bits
+ * put it within a pixel, and a bound outside the span is clamped to it before any test. */
+inline void clip_span(long k, long step, float inv_step, long *lo, long *hi)
 {
     if (step == 0) {
         if (k < 0)
             *hi = *lo - 1;      /* a horizontal edge with this row outside it */
         return;
     }
-    float bound = (float)k / (float)step;
+    float bound = (float)k * inv_step;
     if (step > 0) {             /* covered up to the bound: the last covered i in [lo - 1, hi] */
         long c = bound < (float)(*lo - 1) ? *lo - 1 : bound > (float)*hi ? *hi : (long)floor(bound);
         while (c >= *lo && k - step * c < 0)
@@ -72,22 +73,25 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         int row_last = min(y_last, last_center(max(max(rt.y.x, rt.y.y), rt.y.z), height));
         /* biased edge values at pixel 0 of the first row; each row down adds 256 dx */
         long k_row[3], step[3];
+        float inv_step[3];
         for (int j = 0; j < 3; ++j) {
             k_row[j] = edge_value(&e[j], PIXEL_CENTER(0), PIXEL_CENTER(row_first)) + e[j].bias;
             step[j] = 256 * e[j].dy;
+            inv_step[j] = step[j] != 0 ? 1.0f / (float)step[j] : 0.0f;
         }
         float area2 = (float)(edge_value(&e[0], rt.x.x, rt.y.x));
         float3 z_over_area = rt.z.xyz / area2;
         for (int row = row_first; row <= row_last; ++row) {
             long lo = x_first, hi = x_last;
-            clip_span(k_row[0], step[0], &lo, &hi);
-            clip_span(k_row[1], step[1], &lo, &hi);
-            clip_span(k_row[2], step[2], &lo, &hi);
-            for (long i = lo; i <= hi; ++i) {
+            clip_span(k_row[0], step[0], inv_step[0], &lo, &hi);
+            clip_span(k_row[1], step[1], inv_step[1], &lo, &hi);
+            clip_span(k_row[2], step[2], inv_step[2], &lo, &hi);
+            /* the unbiased edge values at the span's first pixel, stepped exactly along it */
+            long e0 = k_row[0] - e[0].bias - step[0] * lo, e1 = k_row[1] - e[1].bias - step[1] * lo,
+                 e2 = k_row[2] - e[2].bias - step[2] * lo;
+            for (long i = lo; i <= hi; ++i, e0 -= step[0], e1 -= step[1], e2 -= step[2]) {
                 /* window depth is affine on screen: the screen-space barycentric blend of the vertices' */
-                float z = (float)(k_row[0] - e[0].bias - step[0] * i) * z_over_area.x +
-                          (float)(k_row[1] - e[1].bias - step[1] * i) * z_over_area.y +
-                          (float)(k_row[2] - e[2].bias - step[2] * i) * z_over_area.z;
+                float z = (float)e0 * z_over_area.x + (float)e1 * z_over_area.y + (float)e2 * z_over_area.z;
                 int r = row - y_first, c = (int)(i - x_first);
 #ifdef COVERAGE_COUNT
                 best_tri[r][c] += z <= 1.0f;
