@@ -25,10 +25,18 @@ def jittered_grid(rows: int, cols: int, jitter: float, seed: int, aspect: float 
     x, y = np.meshgrid(np.linspace(-half_x, half_x, cols), np.linspace(-half_y, half_y, rows))
     inner = np.zeros_like(x, dtype=bool)
     inner[1:-1, 1:-1] = True
-    x = x + inner * rng.uniform(-jitter, jitter, x.shape) * (2 * half_x / (cols - 1))
-    y = y + inner * rng.uniform(-jitter, jitter, y.shape) * (2 * half_y / (rows - 1))
-    positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
-    return make_mesh("grid", positions, grid_faces(rows, cols, wrap_cols=False, wrap_rows=False))
+    dx = inner * rng.uniform(-jitter, jitter, x.shape) * (2 * half_x / (cols - 1))
+    dy = inner * rng.uniform(-jitter, jitter, y.shape) * (2 * half_y / (rows - 1))
+    faces = grid_faces(rows, cols, wrap_cols=False, wrap_rows=False)
+    # a jittered cell can turn non-convex and fold one of its triangles over its neighbour, which is an
+    # overlap, not a tiling: halve the jitter until every triangle keeps its orientation
+    while True:
+        positions = np.stack([(x + dx).ravel(), (y + dy).ravel(), np.zeros(x.size)], axis=1)
+        a, b, c = (positions[faces[:, k], :2] for k in range(3))
+        cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+        if np.all(cross < 0) or np.all(cross > 0):
+            return make_mesh("grid", positions, faces)
+        dx, dy = dx / 2, dy / 2
 
 
 def counts(scene, device):
