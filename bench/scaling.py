@@ -104,7 +104,7 @@ def measure(scene_path: Path, compute: ComputeDevice, frames: int) -> dict:
 def write(rows: list[dict], out: Path, header: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "scaling.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=["sweep", *rows[0].keys() - {"sweep"}])
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     lines = [header, ""]

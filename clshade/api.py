@@ -7,6 +7,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from clshade.errors import UsageError
 from clshade.pipeline import Renderer
 from clshade.scene import Scene
 from clshade.scenefile import load_scene
@@ -35,7 +36,7 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         given = [name for name, value in dict(method=method, precision=precision, math=math,
                                               renormalize=renormalize, kernels=kernels).items() if value is not None]
         if given:
-            raise ValueError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
+            raise UsageError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
         from clshade.choose import choose_variant
         choice = choose_variant(scene, min_ssim, device=device)
         log.info(choice.describe())

@@ -20,9 +20,10 @@ import numpy as np
 
 from clshade.compare import compare
 from clshade.device import ComputeDevice, choose_device
+from clshade.errors import UsageError
 from clshade.pipeline import Renderer
 from clshade.reference import render_reference
-from clshade.scene import MATHS, METHODS, Scene
+from clshade.scene import KERNELS, MATHS, METHODS, Scene
 from clshade.timing import median_frame_ms
 
 PROBE_SIDE = 128       # the probe crop's side in pixels (at most the image's)
@@ -67,7 +68,7 @@ def candidates(has_fp64: bool) -> list[dict]:
     """Every variant of the scene's model: renormalization only varies for Phong shading."""
     out = []
     precisions = ("float32", "float64") if has_fp64 else ("float32",)
-    for method, precision, math, kernels in itertools.product(METHODS, precisions, MATHS, ("specialized", "generic")):
+    for method, precision, math, kernels in itertools.product(METHODS, precisions, MATHS, KERNELS):
         for renormalize in ((True, False) if method == "phong" else (True,)):
             out.append(dict(method=method, precision=precision, math=math, renormalize=renormalize,
                             kernels=kernels))
@@ -96,7 +97,7 @@ def densest_crop(scene: Scene, device: ComputeDevice) -> tuple[int, int, int, in
 def choose_variant(scene: Scene, min_ssim: float, *, device: Optional[str] = None) -> Choice:
     """Measures every variant on the probe crop and returns the fastest meeting `min_ssim` (in (0, 1])."""
     if not 0.0 < min_ssim <= 1.0:
-        raise ValueError(f"min_ssim: must be in (0, 1], got {min_ssim}")
+        raise UsageError(f"min_ssim: must be in (0, 1], got {min_ssim}")
     compute = ComputeDevice(choose_device(device))   # one context: each variant is built once for all stages
     crop = densest_crop(scene, compute)
     accurate = render_reference(scene, method="phong", renormalize=True, crop=crop)

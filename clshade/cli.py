@@ -10,7 +10,7 @@ from typing import NoReturn, Optional, Sequence
 
 import numpy as np
 
-from clshade.errors import ClshadeError
+from clshade.errors import ClshadeError, UsageError
 from clshade.scene import CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS
 
 EXIT_USAGE = 2
@@ -62,12 +62,9 @@ def _render(args: argparse.Namespace) -> None:
         raise ClshadeError("render: nothing to write: give -o OUT.png and/or --npy OUT.npy")
     size = parse_size(args.size) if args.size is not None else None
     scene = default_scene() if args.scene is None else args.scene
-    try:
-        image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
-                       precision=args.precision, math=args.math, renormalize=args.renormalize,
-                       kernels=args.kernels, min_ssim=args.min_ssim)
-    except ValueError as error:   # option combinations the scene file cannot express: --min-ssim with others
-        raise ClshadeError(f"render: {error}") from None
+    image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
+                   precision=args.precision, math=args.math, renormalize=args.renormalize, kernels=args.kernels,
+                   min_ssim=args.min_ssim)
     if args.output is not None:
         save_png(args.output, image)
     if args.npy is not None:
@@ -83,8 +80,8 @@ def _compare(args: argparse.Namespace) -> None:
 
     try:
         result = compare(load_image(args.a), load_image(args.b))
-    except ValueError as error:
-        raise ClshadeError(f"compare {args.a} {args.b}: {error}") from None
+    except UsageError as error:
+        raise UsageError(f"compare {args.a} {args.b}: {error}") from None
     print(f"SSIM {result.ssim:.6f}")
     print(f"PSNR {result.psnr:.2f} dB")
     print(f"max abs error {result.max_abs:.6f}")
@@ -107,7 +104,12 @@ def _info(args: argparse.Namespace) -> None:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(message)s")   # --min-ssim says what it chose
+    # --min-ssim says what it chose on clshade's logger; other libraries' loggers stay as they are
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    log = logging.getLogger("clshade")
+    log.addHandler(handler)
+    log.setLevel(logging.INFO)
     # mesh-loading warnings (unused materials, colours) are one line each, without source location
     warnings.formatwarning = lambda message, category, *rest: f"warning: {message}\n"
     try:

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 import numpy as np
 from skimage.metrics import peak_signal_noise_ratio, structural_similarity
 
+from clshade.errors import UsageError
+
 SSIM_WINDOW = 7   # scikit-image's default Gaussian-free 7x7 window
 
 
@@ -23,7 +25,7 @@ def as_unit_float(image: np.ndarray) -> np.ndarray:
     """(H, W, 3) float64 in [0, 1] from a float image or the PNG's 8-bit values."""
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"expected an image of shape (height, width, 3), got {image.shape}")
+        raise UsageError(f"expected an image of shape (height, width, 3), got {image.shape}")
     if image.dtype == np.uint8:
         return image.astype(np.float64) / 255.0
     return image.astype(np.float64)
@@ -33,11 +35,11 @@ def compare(a: np.ndarray, b: np.ndarray) -> Comparison:
     """SSIM, PSNR and max absolute error between two (H, W, 3) images (float in [0, 1], or uint8)."""
     a, b = as_unit_float(a), as_unit_float(b)
     if a.shape != b.shape:
-        raise ValueError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
+        raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
     smallest = min(a.shape[:2])
     window = min(SSIM_WINDOW, smallest if smallest % 2 else smallest - 1)
     if window < 3:
-        raise ValueError(f"SSIM needs images of at least 3x3 pixels, got {a.shape[1]}x{a.shape[0]}")
+        raise UsageError(f"SSIM needs images of at least 3x3 pixels, got {a.shape[1]}x{a.shape[0]}")
     ssim = structural_similarity(a, b, data_range=1.0, channel_axis=-1, win_size=window)
     max_abs = float(np.abs(a - b).max())
     psnr = float("inf") if max_abs == 0 else float(peak_signal_noise_ratio(a, b, data_range=1.0))

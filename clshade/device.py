@@ -87,7 +87,7 @@ def choose_device(name: Optional[str] = None) -> DeviceInfo:
     name = name if name is not None else os.environ.get(DEVICE_ENV) or None
     if name is None:
         return default_device(devices)
-    if name.strip().isdigit():
+    if re.fullmatch(r"[0-9]+", name.strip()):
         index = int(name)
         if index < len(devices):
             return devices[index]

@@ -11,3 +11,8 @@ class SceneError(ClshadeError):
 
 class DeviceError(ClshadeError):
     """No usable OpenCL device, or the chosen device cannot run the requested variant."""
+
+
+class UsageError(ClshadeError, ValueError):
+    """An option value or combination the API refuses (a crop outside the image, an unknown dtype, min_ssim out
+    of range, images of different sizes to compare). Also a ValueError, as Python code expects of bad values."""

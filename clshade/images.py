@@ -34,7 +34,7 @@ def load_image(path: Path | str) -> np.ndarray:
         else:
             with Image.open(path) as opened:
                 image = np.asarray(opened.convert("RGB"))
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, Image.DecompressionBombError) as error:
         raise ClshadeError(f"{path}: cannot read image: {error}") from None
     if image.ndim != 3 or image.shape[2] != 3 or not (image.dtype == np.uint8 or image.dtype.kind == "f"):
         raise ClshadeError(f"{path}: expected an RGB image (height, width, 3), got shape {image.shape} "

@@ -35,7 +35,8 @@ raster_tri_dtype = np.dtype([
     ("inv_w", np.float32, 4),
     ("bary", np.float32, (3, 4)),
     ("tri", np.int32),
-    ("pad", np.int32, 3),
+    ("piece", np.int32),
+    ("pad", np.int32, 2),
 ])
 
 #: struct name in types.h -> its numpy mirror

@@ -5,9 +5,10 @@ transform (vertices) -> setup (triangles: cull, clip, snap) -> bin (tiles) -> ra
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import Optional, Sequence, Union
+from typing import Iterator, Optional, Sequence, Union
 
 import numpy as np
 import pyopencl as cl
@@ -15,7 +16,7 @@ import pyopencl.cltypes
 
 from clshade import layout
 from clshade.device import ComputeDevice, DeviceInfo, choose_device
-from clshade.errors import DeviceError
+from clshade.errors import DeviceError, UsageError
 from clshade.scene import Camera, Light, Scene
 from clshade.transforms import look_at_rotation, normal_matrix, perspective, translation
 from clshade.variant import TILE_H, TILE_W, Variant
@@ -34,7 +35,8 @@ def _padded(n: int, group: int = GROUP) -> int:
 
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
-FAR_LIGHT = 1e30   # a point light farther from the eye is moved in to here: same direction, float32-safe
+FAR_LIGHT = 1e18   # a point light farther from the eye is moved in to here: same direction, and its squared
+                   # distance stays finite in float32 (fast math's lengths square before the root)
 
 
 def _finite32(values) -> np.ndarray:
@@ -49,6 +51,15 @@ def _float4(rows: np.ndarray, w: float = 0.0) -> np.ndarray:
     return out
 
 
+@contextmanager
+def _device_errors(renderer: "Renderer") -> Iterator[None]:
+    """What the OpenCL runtime refuses during a frame (out of resources, say) as one DeviceError line."""
+    try:
+        yield
+    except cl.Error as error:
+        raise DeviceError(f"{renderer.scene.name}: {renderer.device.info.name}: {error}") from None
+
+
 class Renderer:
     """Keeps a scene on one device for repeated frames: context, compiled programs and buffers.
 
@@ -61,9 +72,9 @@ class Renderer:
     def __init__(self, scene: Union[Scene, str, Path], *,
                  device: Union[None, str, DeviceInfo, ComputeDevice] = None,
                  crop: Optional[tuple[int, int, int, int]] = None, **options: object):
-        if not isinstance(scene, Scene):
-            from clshade.scenefile import load_scene
-            scene = load_scene(scene)
+        from clshade.scenefile import load_scene, validate_built_scene
+        # a scene from a file is valid already; one built in code is checked by the file's rules here
+        scene = load_scene(scene) if not isinstance(scene, Scene) else validate_built_scene(scene)
         self.scene = scene.with_options(**options) if options else scene
         if isinstance(device, ComputeDevice):
             self.device = device   # shared: its context and built kernels serve several renderers
@@ -71,6 +82,7 @@ class Renderer:
             self.device = ComputeDevice(device if isinstance(device, DeviceInfo) else choose_device(device))
         self.n_vertices = sum(len(mesh.positions) for mesh in self.scene.meshes)
         self.n_tris = sum(len(mesh.faces) for mesh in self.scene.meshes)
+        self._timeline: list[tuple[str, cl.Event]] = []
         self._size_frame(crop)
         self._upload_meshes()
         self._upload_view()
@@ -137,11 +149,8 @@ class Renderer:
         self._overflow_count = self._empty(4)
 
     def _size_frame(self, crop: Optional[tuple[int, int, int, int]]) -> None:
-        out = self.scene.output
-        x0, y0, self.width, self.height = (0, 0, out.width, out.height) if crop is None else crop
-        if not (self.width >= 1 and self.height >= 1 and 0 <= x0 and x0 + self.width <= out.width
-                and 0 <= y0 and y0 + self.height <= out.height):
-            raise ValueError(f"crop {crop}: not a rectangle inside the {out.width}x{out.height} image")
+        from clshade.scenefile import validate_crop
+        x0, y0, self.width, self.height = validate_crop(crop, self.scene.output.width, self.scene.output.height)
         self._origin = cl.cltypes.make_int2(x0, y0)
         self._check_memory(self.width * self.height)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
@@ -222,7 +231,7 @@ class Renderer:
         shading = self.scene.with_options(**options).shading
         output = "uint8" if np.dtype(dtype) == np.uint8 else "float32"
         if np.dtype(dtype) not in (np.dtype(np.uint8), np.dtype(np.float32)):
-            raise ValueError(f"dtype: expected numpy.float32 or numpy.uint8, got {np.dtype(dtype)}")
+            raise UsageError(f"dtype: expected numpy.float32 or numpy.uint8, got {np.dtype(dtype)}")
         variant = Variant.of(self.scene, shading, output)
         if variant.precision == "float64" and not self.device.info.has_fp64:
             raise DeviceError(f"precision float64: {self.device.info.label} has no cl_khr_fp64")
@@ -236,17 +245,21 @@ class Renderer:
         values. Keyword options override the scene's `[shading]` table for this frame (cull, precision, math,
         renormalize, kernels).
         """
+        if "size" in options:
+            raise UsageError("size: a Renderer draws one size; make a Renderer of scene.with_options(size=...)")
         variant = self.variant(dtype=dtype, method=method, model=model, **options)
-        self._rasterize(variant, variant.raster_options())
-        return self._shade(variant)
+        with _device_errors(self):
+            self._rasterize(variant, variant.raster_options())
+            return self._shade(variant)
 
     def coverage_counts(self, **options: object) -> np.ndarray:
         """A debug output: (height, width) int32, how many screen triangles cover each pixel centre, before the
         depth test (a clipped triangle's pieces count one each). A closed mesh with cull="back" covers each
         pixel it hides exactly once, and the triangles around a shared edge never both."""
         variant = self.variant(**options)
-        self._rasterize(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"])
-        return self.triangle_ids()
+        with _device_errors(self):
+            self._rasterize(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"])
+            return self.triangle_ids()
 
     def stage_times_ms(self) -> dict[str, float]:
         """The last frame's device time per stage (transform, setup, bin, raster, shade, readback) in ms, from
@@ -265,7 +278,7 @@ class Renderer:
 
     def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
         """Transform, setup, binning and rasterization: the visibility buffer of a frame."""
-        self._timeline: list[tuple[str, cl.Event]] = []
+        self._timeline = []
         self._transform(variant)
         n_raster = self._setup(variant)
         self._bin(variant, n_raster)

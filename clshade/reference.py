@@ -20,7 +20,6 @@ The stages, in the order `render_reference` runs them:
 """
 from __future__ import annotations
 
-import operator
 from dataclasses import dataclass, replace
 from typing import Iterator, Optional
 
@@ -28,6 +27,7 @@ import numpy as np
 
 from clshade.errors import SceneError
 from clshade.scene import METHODS, MODELS, Light, Material, Scene
+from clshade.scenefile import validate_crop
 
 SUBPIXEL = 256            # vertex positions snap to a 1/256-pixel grid (the spec's coarsest allowed)
 GUARD_PX = 2.0 ** 20      # guard band: clip polygons to within 2^20 px of the image centre; snapped
@@ -258,20 +258,7 @@ class _Window:
 
 def _window(scene: Scene, crop: Optional[tuple[int, int, int, int]]) -> _Window:
     """The full image, or `crop` = (x0, y0, width, height) in pixels, checked to lie inside it."""
-    full_w, full_h = scene.output.width, scene.output.height
-    if crop is None:
-        return _Window(0, 0, full_w, full_h)
-    try:
-        if isinstance(crop, (str, bytes)) or len(crop) != 4 or any(isinstance(c, bool) for c in crop):
-            raise TypeError
-        x0, y0, width, height = (operator.index(c) for c in crop)
-    except TypeError:
-        raise ValueError(f"crop: expected 4 integers (x0, y0, width, height), got {crop!r}") from None
-    if width <= 0 or height <= 0:
-        raise ValueError(f"crop: width and height must be positive, got {crop!r}")
-    if x0 < 0 or y0 < 0 or x0 + width > full_w or y0 + height > full_h:
-        raise ValueError(f"crop: {crop!r} is not inside the {full_w}x{full_h} image")
-    return _Window(x0, y0, width, height)
+    return _Window(*validate_crop(crop, scene.output.width, scene.output.height))
 
 
 def _outside_window(clip: np.ndarray, width: int, height: int, window: _Window) -> np.ndarray:
@@ -462,7 +449,10 @@ def lighting(p: np.ndarray, n: np.ndarray, v: np.ndarray, material: Material, li
             lit = d > 0
             l = np.divide(to_light, d[:, None], out=np.zeros_like(to_light), where=lit[:, None])
             a, b, c = light.attenuation
-            att = np.where(lit, 1.0 / np.where(lit, a + b * d + c * d * d, 1.0), 0.0)
+            # kept finite as the kernels keep it: with a = 0 and d -> 0 the denominator underflows, and an
+            # infinite attenuation would make a zero term NaN
+            denominator = np.where(lit, a + b * d + c * d * d, 1.0)
+            att = np.where(lit, 1.0 / np.maximum(denominator, 1.0 / np.finfo(np.float64).max), 0.0)
         else:  # directional: direction points toward the light, no attenuation
             direction = np.asarray(light.direction, dtype=np.float64)
             l = np.broadcast_to(direction / np.linalg.norm(direction), p.shape)
@@ -492,9 +482,13 @@ def _eye_relative_lights(scene: Scene) -> tuple[Light, ...]:
                  if light.type == "point" else light for light in scene.lights)
 
 
-def _to_eye(p: np.ndarray) -> np.ndarray:
-    """Unit vectors from eye-relative points toward the eye (the origin); zero at the eye itself."""
-    return _normalize_rows(-p)
+def _to_eye(p: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Unit vectors from eye-relative points toward the eye (the origin). A point at the eye itself has no view
+    direction: it takes its normal's (the contract leaves it open; the kernels do the same)."""
+    v = _normalize_rows(-p)
+    at_eye = ~np.any(v != 0.0, axis=-1)
+    v[at_eye] = n[at_eye]
+    return v
 
 
 def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
@@ -517,7 +511,7 @@ def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
             # One colour per triangle: lit at its own (unclipped) centroid with its face normal.
             used = np.unique(t)
             centroid = tris.positions[used].mean(axis=1)
-            per_tri = np.clip(lighting(centroid, tris.face_normals[used], _to_eye(centroid), material,
+            per_tri = np.clip(lighting(centroid, tris.face_normals[used], _to_eye(centroid, tris.face_normals[used]), material,
                                        lights, model), 0.0, 1.0)
             colours[here] = per_tri[np.searchsorted(used, t)]
         elif method == "gouraud":
@@ -525,7 +519,7 @@ def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
             used = np.unique(t)
             corners_p = tris.positions[used].reshape(-1, 3)
             corners_n = tris.normals[used].reshape(-1, 3)
-            corner_colour = np.clip(lighting(corners_p, corners_n, _to_eye(corners_p), material, lights,
+            corner_colour = np.clip(lighting(corners_p, corners_n, _to_eye(corners_p, corners_n), material, lights,
                                              model), 0.0, 1.0).reshape(-1, 3, 3)
             c = corner_colour[np.searchsorted(used, t)]                  # (N, 3 corners, 3 channels)
             colours[here] = np.clip(np.einsum("nk,nkc->nc", b, c), 0.0, 1.0)
@@ -537,7 +531,7 @@ def _shade(tris: _Triangles, vis: Visibility, lights, method: str, model: str,
                 n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
             # Zero-length interpolated normal: fall back to the face normal of the triangle drawn.
             n = np.where(length > 0, n, tris.face_normals[t])
-            colours[here] = np.clip(lighting(p, n, _to_eye(p), material, lights, model), 0.0, 1.0)
+            colours[here] = np.clip(lighting(p, n, _to_eye(p, n), material, lights, model), 0.0, 1.0)
     return pixels, colours
 
 

@@ -56,8 +56,12 @@ class Material:
     ka: Vec3 = (0.1, 0.1, 0.1)
     kd: Vec3 = (0.8, 0.8, 0.8)
     ks: Vec3 = (0.5, 0.5, 0.5)
-    shininess: float = 32.0          # alpha, Phong model
-    blinn_shininess: float = 128.0   # beta, Blinn-Phong model (the loader defaults it to 4 * shininess)
+    shininess: float = 32.0                   # alpha, Phong model
+    blinn_shininess: Optional[float] = None   # beta, Blinn-Phong model; None: 4 * shininess, as in a scene file
+
+    def __post_init__(self) -> None:
+        if self.blinn_shininess is None:
+            object.__setattr__(self, "blinn_shininess", 4.0 * self.shininess)
 
 
 @dataclass(frozen=True)
@@ -70,11 +74,16 @@ class Light:
 
     type: Literal["ambient", "point", "directional"]
     color: Vec3 = (1.0, 1.0, 1.0)
-    diffuse: Vec3 = (1.0, 1.0, 1.0)
-    specular: Vec3 = (1.0, 1.0, 1.0)
+    diffuse: Optional[Vec3] = None    # None: color
+    specular: Optional[Vec3] = None   # None: color
     position: Optional[Vec3] = None
     direction: Optional[Vec3] = None
     attenuation: Vec3 = (1.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for field_name in ("diffuse", "specular"):
+            if getattr(self, field_name) is None:
+                object.__setattr__(self, field_name, self.color)
 
 
 @dataclass(frozen=True, eq=False)

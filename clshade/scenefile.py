@@ -9,15 +9,17 @@ from __future__ import annotations
 import json
 import math
 import numbers
+import operator
 import os
 import re
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from clshade.errors import SceneError
+from clshade.errors import SceneError, UsageError
 from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, read_mesh_file
 from clshade.scene import (CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS, Camera, Light, Material, Mesh,
                            Output, Scene, Shading, Vec3)
@@ -236,6 +238,38 @@ def validate_lights(scene_name: str, lights: Any) -> tuple[Light, ...]:
                  if value is not None and (field in ("type", "position", "direction") or field in allowed)}
         checked.append(_light(scene_name, index, table))
     return tuple(checked)
+
+
+def validate_crop(crop: Any, width: int, height: int) -> tuple[int, int, int, int]:
+    """(x0, y0, width, height) of a rectangle inside a width x height image; None is the whole image."""
+    if crop is None:
+        return 0, 0, width, height
+    try:
+        if isinstance(crop, (str, bytes)) or len(crop) != 4 or any(isinstance(c, bool) for c in crop):
+            raise TypeError
+        x0, y0, w, h = (operator.index(c) for c in crop)
+    except TypeError:
+        raise UsageError(f"crop: expected 4 integers (x0, y0, width, height), got {crop!r}") from None
+    if w <= 0 or h <= 0:
+        raise UsageError(f"crop: width and height must be positive, got {crop!r}")
+    if x0 < 0 or y0 < 0 or x0 + w > width or y0 + h > height:
+        raise UsageError(f"crop: {crop!r} is not inside the {width}x{height} image")
+    return x0, y0, w, h
+
+
+def validate_built_scene(scene: Scene) -> Scene:
+    """A Scene built in code (meshes by `meshes.make_mesh`), its output, camera, lights and shading checked by
+    the scene file's rules."""
+    width, height = validate_size(scene.name, (scene.output.width, scene.output.height), key_prefix="output.")
+    background = scene.output.background
+    if len(background) != 3 or not all(_is_number(c) and 0.0 <= c <= 1.0 for c in background):
+        raise _error(scene.name, "output.background", f"expected 3 numbers in [0, 1], got {_show(background)}")
+    if not scene.meshes:
+        raise _error(scene.name, "mesh", "at least one mesh is required")
+    return replace(scene, output=Output(width, height, tuple(float(c) for c in background)),
+                   camera=validate_camera(scene.name, scene.camera),
+                   lights=validate_lights(scene.name, scene.lights),
+                   shading=validate_shading(scene.name, dict(scene.shading.__dict__)))
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -7,7 +7,7 @@
 
 /* Can the tile's pixel centres [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
  * E is largest; E is linear, so if it is negative there it is negative on the whole tile. */
-inline int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
+int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
 {
     long px = -e->dy > 0 ? x1 : x0;
     long py = e->dx > 0 ? y1 : y0;

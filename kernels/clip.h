@@ -16,7 +16,7 @@ typedef struct {
 } clip_polygon_t;
 
 /* Signed distance to plane `plane` (inside when >= 0). guard_x and guard_y are the band's half-widths in NDC. */
-inline float plane_distance(float4 c, int plane, float guard_x, float guard_y)
+float plane_distance(float4 c, int plane, float guard_x, float guard_y)
 {
     switch (plane) {
     case 0: return c.z + c.w;            /* near: z_ndc >= -1 */
@@ -27,9 +27,9 @@ inline float plane_distance(float4 c, int plane, float guard_x, float guard_y)
     }
 }
 
-/* Puts the crossing point exactly on the plane, so that a vertex made on the near plane has window depth 0
- * exactly (never rejected as nearer than near by rounding). */
-inline float4 snap_to_plane(float4 c, int plane, float guard_x, float guard_y)
+/* Puts the crossing point exactly on the plane (clip z = -w on the near plane), so that the window depth a
+ * clipped vertex gets is 0 up to the rounding of z / w, and no guard-band vertex strays past the band. */
+float4 snap_to_plane(float4 c, int plane, float guard_x, float guard_y)
 {
     switch (plane) {
     case 0: c.z = -c.w; break;
@@ -41,7 +41,7 @@ inline float4 snap_to_plane(float4 c, int plane, float guard_x, float guard_y)
     return c;
 }
 
-inline int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
+int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
 {
     for (int plane = 0; plane < CLIP_PLANES; ++plane)
         for (int k = 0; k < 3; ++k)
@@ -51,7 +51,7 @@ inline int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
 }
 
 /* The triangle's clipped polygon; count < 3 when nothing is left. */
-inline clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guard_y)
+clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guard_y)
 {
     clip_polygon_t poly;
     poly.count = 3;
@@ -69,12 +69,14 @@ inline clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guar
             float d_a = plane_distance(poly.pos[k], plane, guard_x, guard_y);
             float d_b = plane_distance(poly.pos[next], plane, guard_x, guard_y);
             int in_a = d_a >= 0.0f, in_b = d_b >= 0.0f;
-            if (in_a) {
+            /* each plane adds at most one vertex to a convex polygon; the bound also holds should rounding
+             * make a sliver's distances change sign more often */
+            if (in_a && out.count < CLIP_MAX_VERTICES) {
                 out.pos[out.count] = poly.pos[k];
                 out.bary[out.count] = poly.bary[k];
                 out.count++;
             }
-            if (in_a != in_b) {
+            if (in_a != in_b && out.count < CLIP_MAX_VERTICES) {
                 /* interpolate from the inside vertex, so that the two triangles sharing this edge make the
                  * same crossing point whichever way round they list it: the clipped edge stays watertight */
                 int in = in_a ? k : next, out_v = in_a ? next : k;

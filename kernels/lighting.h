@@ -32,7 +32,7 @@ __constant int light_types[N_LIGHTS] = {LIGHT_TYPES};
 
 /* x^k for an integer k >= 0 by repeated squaring: log2(k) multiplies, far cheaper than pow's exp and log; with
  * a compile-time k the loop unrolls */
-inline real power_by_squaring(real x, int k)
+real power_by_squaring(real x, int k)
 {
     real result = 1;
     for (; k > 0; k >>= 1) {
@@ -44,7 +44,7 @@ inline real power_by_squaring(real x, int k)
 }
 
 /* max(x, 0)^e with the contract's 0^0 = 1 */
-inline real specular_power(real x, real e)
+real specular_power(real x, real e)
 {
     x = max(x, (real)0);
 #if defined(SPEC_EXPONENT)
@@ -59,14 +59,14 @@ inline real specular_power(real x, real e)
 
 /* 1 / (a + b d + c d^2), kept finite: with a = 0 and d -> 0 the denominator underflows, and an infinite
  * attenuation would turn a zero term into NaN. */
-inline real attenuation(float4 abc, real d)
+real attenuation(float4 abc, real d)
 {
     real denom = (real)abc.x + d * ((real)abc.y + d * (real)abc.z);
     return denom > (real)1 / REAL_MAX ? (real)1 / denom : REAL_MAX;
 }
 
 /* Colour at the eye-relative point p (the eye is the origin) with unit normal n, before clamping. */
-inline real3 illuminate(real3 p, real3 n, __global const material_t *m,
+real3 illuminate(real3 p, real3 n, __global const material_t *m,
                         __global const light_t *lights, int n_lights)
 {
 #ifdef NO_AMBIENT

@@ -11,7 +11,7 @@
  * biased edge value at pixel 0 of the row. A float quotient (k times the triangle's 1 / step) places the
  * bound, exact integer tests settle it: where the bound falls inside the image (below 2^14) float's 24 bits
  * put it within a pixel, and a bound outside the span is clamped to it before any test. */
-inline void clip_span(long k, long step, float inv_step, long *lo, long *hi)
+void clip_span(long k, long step, float inv_step, long *lo, long *hi)
 {
     if (step == 0) {
         if (k < 0)
@@ -51,11 +51,12 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
 
     /* depth 2 is beyond every accepted fragment (window depth <= 1) */
     float best_z[TILE_H][TILE_W];
-    int best_tri[TILE_H][TILE_W], best_slot[TILE_H][TILE_W];
+    int best_tri[TILE_H][TILE_W], best_slot[TILE_H][TILE_W], best_piece[TILE_H][TILE_W];
     for (int r = 0; r < TILE_H; ++r) {
         for (int c = 0; c < TILE_W; ++c) {
             best_z[r][c] = 2.0f;
             best_slot[r][c] = -1;
+            best_piece[r][c] = 0;
 #ifdef COVERAGE_COUNT
             best_tri[r][c] = 0;     /* the count */
 #else
@@ -96,8 +97,13 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
 #ifdef COVERAGE_COUNT
                 best_tri[r][c] += z <= 1.0f;
 #else
-                /* nearest wins, the lower triangle index on exact ties; nothing beyond far */
-                if (z <= 1.0f && (z < best_z[r][c] || (z == best_z[r][c] && rt.tri < best_tri[r][c]))) {
+                /* nearest wins, the lower triangle index on exact ties, then the earlier piece of one clipped
+                 * triangle (pieces never overlap but where snapping folded one away): never the list order,
+                 * which is the scheduling's; nothing beyond far */
+                if (z <= 1.0f && (z < best_z[r][c] ||
+                                  (z == best_z[r][c] && (rt.tri < best_tri[r][c] ||
+                                                         (rt.tri == best_tri[r][c] && rt.piece < best_piece[r][c]))))) {
+                    best_piece[r][c] = rt.piece;
                     best_z[r][c] = z;
                     best_tri[r][c] = rt.tri;
                     best_slot[r][c] = slot;

@@ -8,14 +8,15 @@
 /* Pixel (i, j) samples its centre, (256 i + 128, 256 j + 128) on the grid. */
 #define PIXEL_CENTER(i) (256L * (i) + 128L)
 
-/* The first and last pixel index whose centre lies in [lo, hi] (grid units), clamped to [0, size - 1]. Written
- * without shifting negative numbers, whose right shift C leaves implementation-defined. */
-inline int first_center(int lo)
+/* The first pixel index whose centre is at or right of lo (at least 0), and the last whose centre is at or left of
+ * hi (at most size - 1), in grid units. Written without shifting negative numbers, whose right shift C leaves
+ * implementation-defined. */
+int first_center(int lo)
 {
     return (max(lo, 0) + 127) >> 8;
 }
 
-inline int last_center(int hi, int size)
+int last_center(int hi, int size)
 {
     return hi < 128 ? -1 : min(size - 1, (hi - 128) >> 8);
 }
@@ -27,7 +28,7 @@ typedef struct {
                          * a top or left edge (y grows down), so shared edges are covered exactly once */
 } edge_t;
 
-inline edge_t make_edge(long ax, long ay, long bx, long by)
+edge_t make_edge(long ax, long ay, long bx, long by)
 {
     edge_t e;
     e.dx = bx - ax;
@@ -41,12 +42,12 @@ inline edge_t make_edge(long ax, long ay, long bx, long by)
 }
 
 /* E(px, py) = dx (py - ay) - dy (px - ax), in grid units squared: |coordinates| < 2^29 keeps it below 2^61 */
-inline long edge_value(const edge_t *e, long px, long py)
+long edge_value(const edge_t *e, long px, long py)
 {
     return e->dx * (py - e->ay) - e->dy * (px - e->ax);
 }
 
-inline void triangle_edges(const raster_tri_t *rt, edge_t e[3])
+void triangle_edges(const raster_tri_t *rt, edge_t e[3])
 {
     e[0] = make_edge(rt->x.y, rt->y.y, rt->x.z, rt->y.z);
     e[1] = make_edge(rt->x.z, rt->y.z, rt->x.x, rt->y.x);

@@ -13,7 +13,7 @@ typedef struct {
     float z[CLIP_MAX_VERTICES], inv_w[CLIP_MAX_VERTICES];
 } screen_polygon_t;
 
-inline void to_screen(const clip_polygon_t *poly, int image_width, int image_height, int2 origin,
+void to_screen(const clip_polygon_t *poly, int image_width, int image_height, int2 origin,
                       screen_polygon_t *out)
 {
     for (int k = 0; k < poly->count; ++k) {
@@ -29,13 +29,13 @@ inline void to_screen(const clip_polygon_t *poly, int image_width, int image_hei
 }
 
 /* Twice the signed area of fan piece (0, a, b), y down: below 2^61 inside the guard band */
-inline long fan_area2(const screen_polygon_t *s, int a, int b)
+long fan_area2(const screen_polygon_t *s, int a, int b)
 {
     return (s->x[a] - s->x[0]) * (s->y[b] - s->y[0]) - (s->x[b] - s->x[0]) * (s->y[a] - s->y[0]);
 }
 
 /* Fan piece (0, a, b) as the raster stage wants it: positive area, so a front face swaps its last two. */
-inline raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri)
+raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri)
 {
     if (fan_area2(s, a, b) < 0) {
         int t = a;
@@ -51,6 +51,7 @@ inline raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_pol
     rt.bary[1] = poly->bary[a];
     rt.bary[2] = poly->bary[b];
     rt.tri = tri;
+    rt.piece = a + b;   /* distinct for each piece of the fan (a = k, b = k + 1 in either order) */
     return rt;
 }
 

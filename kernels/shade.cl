@@ -16,7 +16,7 @@ typedef float channel_t;
 
 #ifndef METHOD_FLAT
 /* A vertex's normal, or where it has none (w = 0) the face normal of the triangle being drawn. */
-inline real3 vertex_normal(float4 n, float4 face_n)
+real3 vertex_normal(float4 n, float4 face_n)
 {
     return to_real3(n.w > 0.0f ? n.xyz : face_n.xyz);
 }

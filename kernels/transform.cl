@@ -4,7 +4,7 @@
 #include "lighting.h"
 
 /* The first three rows of a row-major matrix applied to p, w = 0 */
-inline float4 row_transform(const __global float4 *rows, float4 p)
+float4 row_transform(const __global float4 *rows, float4 p)
 {
     return (float4)(dot(rows[0], p), dot(rows[1], p), dot(rows[2], p), 0.0f);
 }

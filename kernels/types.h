@@ -39,7 +39,8 @@ typedef struct {
     float4 inv_w;        /* 1 / clip w per vertex, for perspective-correct interpolation */
     float4 bary[3];      /* barycentrics of each vertex in the original triangle (.xyz) */
     int tri;             /* the original triangle's index (its depth-tie rank); -1: nothing to draw */
-    int pad[3];
+    int piece;           /* its place in the triangle's clipped fan: the tie rank among its own pieces */
+    int pad[2];
 } raster_tri_t;
 
 #endif
