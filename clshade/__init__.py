@@ -16,5 +16,5 @@ from clshade.scenefile import load_scene
 
 __all__ = [
     "Camera", "ClshadeError", "Comparison", "DeviceError", "Light", "Material", "Mesh", "Output", "Renderer",
-    "Scene", "SceneError", "Shading", "compare", "default_scene", "load_scene", "render",
+    "Scene", "SceneError", "Shading", "compare", "default_scene", "load_scene", "reference", "render",
 ]

@@ -1,6 +1,5 @@
 """The kernels against the independent float64 reference renderer, for every method x model, and the three
 kinds of normals."""
-import numpy as np
 import pytest
 
 from clshade import Renderer, compare

@@ -1,6 +1,5 @@
 """--min-ssim: the variant chosen on the probe meets the target on the full frame, on scenes the probe's design
 was not tuned on."""
-import numpy as np
 import pytest
 
 from clshade import compare
@@ -9,7 +8,7 @@ from clshade.meshes import make_mesh
 from clshade.procedural import uv_sphere
 from clshade.reference import render_reference
 from clshade.scene import Light, Material
-from tests.scenes import THREE_LIGHTS, scene_of, torus_scene
+from tests.scenes import scene_of, torus_scene
 
 
 def coarse_shiny_sphere():

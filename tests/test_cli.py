@@ -1,7 +1,6 @@
 """The command line: render, compare, info, and one-line errors with exit code 2."""
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest

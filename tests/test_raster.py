@@ -8,7 +8,7 @@ from clshade.meshes import make_mesh
 from clshade.reference import render_reference
 from clshade.scene import Light, Material
 from tests.conftest import CPU_DEVICES
-from tests.scenes import THREE_LIGHTS, quad_mesh, scene_of, torus_scene
+from tests.scenes import quad_mesh, scene_of, torus_scene
 
 AMBIENT = [Light("ambient", color=(1.0, 1.0, 1.0))]   # a pixel's colour is then its material's ka
 

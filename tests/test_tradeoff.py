@@ -5,7 +5,6 @@ import csv
 import importlib
 from pathlib import Path
 
-import pytest
 
 BENCH = Path(__file__).resolve().parent.parent / "bench"
 

@@ -7,7 +7,7 @@ import pytest
 from clshade import DeviceError, Renderer, compare
 from clshade.device import PROGRAM_CACHE_SIZE
 from clshade.reference import render_reference
-from clshade.scene import Light, Material
+from clshade.scene import Material
 from clshade.variant import MAX_SPECIALIZED_LIGHTS
 from tests.scenes import THREE_LIGHTS, torus_scene
 
