@@ -16,6 +16,8 @@ import subprocess
 import sys
 import tempfile
 
+from clshade.timing import machine_description
+
 CHILD = r"""
 import json, sys, time
 import numpy as np
@@ -55,7 +57,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         cold = run_child(args.size, args.device, cache)
         warm = run_child(args.size, args.device, cache)
-    print(f"device: {cold['device']}; {os.cpu_count()} cores; default scene at {args.size}, Phong shading")
+    print(f"machine: {machine_description(cold['device'])}; default scene at {args.size}, Phong shading")
     print("Renderer(scene) to the first 8-bit image, ms:")
     print(f"{'':34}{'first process':>15}{'second process':>16}")
     print(f"{'first Renderer (PoCL cache)':34}{cold['first']:>15.0f}{warm['first']:>16.0f}"

@@ -9,12 +9,11 @@ the reference renderer, drawing the same triangles, cannot.
 """
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Optional, Sequence
 
 import numpy as np
 
-from clshade.reference import lighting, look_at_rotation
+from clshade.reference import _eye_relative_lights, lighting, look_at_rotation
 from clshade.scene import Material, Scene
 
 
@@ -65,8 +64,7 @@ def exact_sphere(scene: Scene, centre: Sequence[float], radius: float, *, materi
     p = t[hit, None] * d[hit]
     n = (p - c) / radius
     v = -p / np.linalg.norm(p, axis=-1, keepdims=True)
-    lights = tuple(replace(light, position=tuple(np.asarray(light.position, dtype=np.float64) - eye))
-                   if light.type == "point" else light for light in scene.lights)
+    lights = _eye_relative_lights(scene)
     image = np.empty((len(d), 3))
     image[:] = np.asarray(scene.output.background, dtype=np.float64)
     image[hit] = np.clip(lighting(p, n, v, material, lights, model), 0.0, 1.0)

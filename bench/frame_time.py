@@ -9,8 +9,6 @@ only in a process whose variant PoCL has never built: run it twice to see both.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
 import time
 from pathlib import Path
@@ -19,7 +17,7 @@ import numpy as np
 
 import clshade
 from clshade.scenefile import parse_size
-from clshade.timing import frame_times_ms
+from clshade.timing import frame_times_ms, machine_description
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "scene.toml"
 
@@ -35,7 +33,7 @@ def main() -> None:
 
     scene = clshade.load_scene(args.scene)
     print(f"scene {args.scene} ({sum(len(m.faces) for m in scene.meshes)} triangles, {len(scene.lights)} lights)")
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+
     print(f"{'size':>10} {'method':>8} {'first frame ms':>15} {'median ms':>10} {'min ms':>8}")
     for size in (parse_size(text) for text in args.sizes.split(",")):
         for method in args.methods.split(","):
@@ -46,7 +44,7 @@ def main() -> None:
             times = frame_times_ms(renderer, args.frames)
             print(f"{size[0]:>5}x{size[1]:<4} {method:>8} {first * 1e3:>15.1f} "
                   f"{statistics.median(times):>10.1f} {min(times):>8.1f}")
-    print(f"device: {renderer.device.info.label}")
+    print(f"machine: {machine_description(renderer.device.info.label)}")
 
 
 if __name__ == "__main__":

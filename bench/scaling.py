@@ -11,8 +11,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -29,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import clshade  # noqa: E402
 from clshade.device import ComputeDevice, choose_device  # noqa: E402
 from clshade.procedural import uv_sphere  # noqa: E402
-from clshade.timing import frame_times_ms  # noqa: E402
+from clshade.timing import frame_times_ms, machine_description  # noqa: E402
 
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
 STAGES = ("transform", "setup", "bin", "raster", "shade", "readback")
@@ -156,9 +154,9 @@ def main() -> None:
             rows.append({"sweep": "pixels", **measure(scene_file(folder, sphere_file(folder, 64_000), *size_of(mp)),
                                                        compute, args.frames)})
             print(rows[-1], flush=True)
-    header = (f"# Scaling\n\nmachine: {platform.machine()}, {os.cpu_count()} cores; clshade on "
-              f"{compute.info.label}; Phong shading, three lights; median of {args.frames} frames, readback "
-              f"included; stage columns are device time from OpenCL profiling events (ms).")
+    header = (f"# Scaling\n\nmachine: {machine_description(compute.info.label)}; Phong shading, three lights; "
+              f"median of {args.frames} frames, readback included; stage columns are device time from OpenCL "
+              f"profiling events (ms).")
     write(rows, args.out, header)
 
 

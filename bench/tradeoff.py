@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
-import platform
 import statistics
 import time
 from dataclasses import dataclass, replace
@@ -34,7 +32,7 @@ from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import render_reference
 from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
-from clshade.timing import median_frame_ms
+from clshade.timing import machine_description, median_frame_ms
 from exact_sphere import exact_sphere
 
 matplotlib.use("Agg")
@@ -153,12 +151,6 @@ def write_csv(rows: list[dict], path: Path) -> None:
         writer.writeheader()
         writer.writerows({**r, "ms": _fmt(r["ms"], 3), "ssim": _fmt(r["ssim"], 7), "psnr": _fmt(r["psnr"], 2),
                           "max_abs": _fmt(r["max_abs"], 6), "ssim_exact": _fmt(r["ssim_exact"], 7)} for r in rows)
-
-
-def machine(device_label: str) -> str:
-    info = Path("/proc/cpuinfo").read_text().splitlines() if Path("/proc/cpuinfo").exists() else []
-    cpu = next((line.split(":", 1)[1].strip() for line in info if line.startswith("model name")), platform.machine())
-    return f"{os.cpu_count()} cores, {cpu}; OpenCL device: {device_label}"
 
 
 CHANGES = [("baseline", {}), ("fast math", {"math": "fast"}), ("float64", {"precision": "float64"}),
@@ -293,7 +285,7 @@ def run(scenes: Sequence[str], size: tuple[int, int], frames: int, out_dir: Path
         cases, rows = cases + [case], rows + case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
-    header = (f"Machine: {machine(device_label)}.  \n{size[0]}x{size[1]} pixels; ms: median of {frames} frames "
+    header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; ms: median of {frames} frames "
               f"per variant (one Renderer reused, 8-bit readback included, after a warm-up frame). SSIM, PSNR, max "
               f"abs: the float32 image against the float64 reference renderer (Phong shading, renormalized, the "
               f"scene's model); SSIM vs exact: against the ray-cast sphere. Bold: the baseline (the accurate "

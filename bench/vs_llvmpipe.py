@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -26,7 +24,7 @@ import numpy as np
 
 import clshade
 from clshade.scenefile import parse_size
-from clshade.timing import frame_times_ms
+from clshade.timing import frame_times_ms, machine_description
 
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
 
@@ -63,8 +61,7 @@ def main() -> int:
     renderer = clshade.Renderer(scene, device=args.device)
     print(f"scene: {args.scene or 'built-in'}, {size}, {sum(len(m.faces) for m in scene.meshes)} triangles, "
           f"{len(scene.lights)} lights")
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores")
-    print(f"clshade: {renderer.device.info.label}")
+    print(f"machine: {machine_description(renderer.device.info.label)}")
     print(f"peer:    {peer['renderer']}")
     print(f"{'method':>8} {'clshade ms':>11} {'llvmpipe ms':>12} {'ratio':>6} {'SSIM':>8}")
     for method in args.methods.split(","):

@@ -170,11 +170,16 @@ def check_matrix(prefix: str, matrix: ArrayLike) -> np.ndarray:
 # Building a Mesh
 
 
+def used_bounds(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) corners of the bounding box of the vertices that faces use (unused ones do not count)."""
+    used = positions[np.unique(faces)]
+    return used.min(axis=0), used.max(axis=0)
+
+
 def _fit(where: str, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """positions moved and uniformly scaled so the bounding box of the vertices faces use is centred at the
     origin with its longest side 2."""
-    used = positions[np.unique(faces)]
-    low, high = used.min(axis=0), used.max(axis=0)
+    low, high = used_bounds(positions, faces)
     # Halves first, so neither the centre nor the extent overflows for coordinates near the float64 limit.
     centre = low * 0.5 + high * 0.5
     half_extent = float(np.max(high * 0.5 - low * 0.5))

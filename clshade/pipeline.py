@@ -17,6 +17,7 @@ import pyopencl.cltypes
 from clshade import layout
 from clshade.device import ComputeDevice, DeviceInfo, choose_device
 from clshade.errors import DeviceError, UsageError
+from clshade.meshes import used_bounds
 from clshade.scene import Camera, Light, Scene
 from clshade.transforms import look_at_rotation, normal_matrix, perspective, translation
 from clshade.variant import TILE_H, TILE_W, Variant
@@ -123,9 +124,9 @@ class Renderer:
         self._centres = []
         base = 0
         for index, mesh in enumerate(self.scene.meshes):
-            # the bounding box of the vertices faces use: an unused vertex far away must not coarsen the rest
-            used = mesh.positions[np.unique(mesh.faces)]
-            centre = (used.min(axis=0) + used.max(axis=0)) / 2.0
+            # an unused vertex far away must not coarsen the rest
+            low, high = used_bounds(mesh.positions, mesh.faces)
+            centre = low * 0.5 + high * 0.5
             self._centres.append(centre)
             positions.append(_float4(mesh.positions - centre, 1.0))
             normals.append(_float4(mesh.vertex_normals))
@@ -214,6 +215,10 @@ class Renderer:
             direct.append(record)
         self.n_lights = len(direct)
         self._lights = self._buffer(np.array(direct, dtype=layout.light_dtype))
+        self._upload_materials(ambient)
+
+    def _upload_materials(self, ambient: np.ndarray) -> None:
+        """Each mesh's material, its ambient term premultiplied by the ambient lights' sum."""
         materials = np.zeros(len(self.scene.meshes), dtype=layout.material_dtype)
         for index, mesh in enumerate(self.scene.meshes):
             m = mesh.material

@@ -2,8 +2,11 @@
 reused and the readback of the 8-bit image included."""
 from __future__ import annotations
 
+import os
+import platform
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,3 +26,12 @@ def frame_times_ms(renderer: Renderer, frames: int = 10, **options: object) -> l
 
 def median_frame_ms(renderer: Renderer, frames: int = 10, **options: object) -> float:
     return statistics.median(frame_times_ms(renderer, frames, **options))
+
+
+def machine_description(device_label: str) -> str:
+    """What every benchmark prints of the machine it ran on: cores, CPU model, OpenCL device."""
+    cpuinfo = Path("/proc/cpuinfo")
+    lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
+    cpu = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")),
+               platform.machine())
+    return f"{os.cpu_count()} cores, {cpu}; OpenCL device: {device_label}"
