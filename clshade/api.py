@@ -38,6 +38,9 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         if given:
             raise UsageError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
         from clshade.choose import choose_variant
+        from clshade.device import ComputeDevice, choose_device
+        # the probe's device is the frame's: the chosen variant is built already
+        device = ComputeDevice(choose_device(device))
         choice = choose_variant(scene, min_ssim, device=device)
         log.info(choice.describe())
         scene = scene.with_options(**choice.chosen.options)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Union
 
 import numpy as np
 
@@ -94,11 +94,13 @@ def densest_crop(scene: Scene, device: ComputeDevice) -> tuple[int, int, int, in
     return x0, y0, side_w, side_h
 
 
-def choose_variant(scene: Scene, min_ssim: float, *, device: Optional[str] = None) -> Choice:
-    """Measures every variant on the probe crop and returns the fastest meeting `min_ssim` (in (0, 1])."""
+def choose_variant(scene: Scene, min_ssim: float, *, device: Union[None, str, ComputeDevice] = None) -> Choice:
+    """Measures every variant on the probe crop and returns the fastest meeting `min_ssim` (in (0, 1]).
+    device: a name (see clshade.device), or a ComputeDevice whose built kernels the caller goes on using."""
     if not 0.0 < min_ssim <= 1.0:
         raise UsageError(f"min_ssim: must be in (0, 1], got {min_ssim}")
-    compute = ComputeDevice(choose_device(device))   # one context: each variant is built once for all stages
+    # one context: each variant is built once for the coverage map, the probe and the timed frames
+    compute = device if isinstance(device, ComputeDevice) else ComputeDevice(choose_device(device))
     crop = densest_crop(scene, compute)
     accurate = render_reference(scene, method="phong", renormalize=True, crop=crop)
     probe = Renderer(scene, device=compute, crop=crop)

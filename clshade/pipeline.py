@@ -156,9 +156,8 @@ class Renderer:
         self._check_memory(self.width * self.height)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
         n_tiles = self.tiles_x * self.tiles_y
-        self._tile_counts = self._empty(4 * n_tiles)
+        self._tile_counters = self._empty(4 * n_tiles)
         self._tile_offsets = self._empty(4 * (n_tiles + 1))
-        self._tile_cursor = self._empty(4 * n_tiles)
         self._tile_list_capacity = 0
         self._tile_lists = self._empty(4)
         n_pixels = self.width * self.height
@@ -334,16 +333,16 @@ class Renderer:
         kernel = self.device.kernel("bin.cl", "bin_triangles", variant.raster_options())
         queue = self.device.queue
         n_tiles = self.tiles_x * self.tiles_y
-        cl.enqueue_fill_buffer(queue, self._tile_counts, np.int32(0), 0, 4 * n_tiles)
+        cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * n_tiles)
 
         def run(write_pass: int) -> None:
             self._record("bin", kernel(queue, (_padded(n_raster),), (GROUP,), self._raster_tris, np.int32(n_raster),
                                   np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-                                  np.int32(write_pass), self._tile_counts, self._tile_cursor, self._tile_lists))
+                                  np.int32(write_pass), self._tile_counters, self._tile_lists))
 
         run(0)
         counts = np.empty(n_tiles, dtype=np.int32)
-        cl.enqueue_copy(queue, counts, self._tile_counts)
+        cl.enqueue_copy(queue, counts, self._tile_counters)
         offsets = np.zeros(n_tiles + 1, dtype=np.int64)
         np.cumsum(counts, out=offsets[1:])
         if offsets[-1] >= 2 ** 31:
@@ -353,7 +352,7 @@ class Renderer:
             self._tile_list_capacity = int(offsets[-1] * 1.25) + 1024
             self._tile_lists = self._empty(4 * self._tile_list_capacity)
         cl.enqueue_copy(queue, self._tile_offsets, offsets)
-        cl.enqueue_copy(queue, self._tile_cursor, offsets[:-1])
+        cl.enqueue_copy(queue, self._tile_counters, offsets[:-1])   # the counts become write cursors
         run(1)
 
     def _shade(self, variant: Variant) -> np.ndarray:

@@ -17,8 +17,8 @@ int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
 __kernel void bin_triangles(__global const raster_tri_t *raster_tris, int n_raster_tris,
                             int width, int height, int tiles_x,
                             int write_pass,
-                            __global volatile int *tile_counts,    /* count pass: += triangles per tile */
-                            __global volatile int *tile_cursor,    /* write pass: next free slot per tile */
+                            /* count pass: triangles per tile; write pass: each tile's next free slot */
+                            __global volatile int *tile_counters,
                             __global int *tile_lists)
 {
     int s = get_global_id(0);
@@ -47,9 +47,9 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris, int n_rast
                 continue;
             int tile = ty * tiles_x + tx;
             if (write_pass)
-                tile_lists[atomic_inc(&tile_cursor[tile])] = s;
+                tile_lists[atomic_inc(&tile_counters[tile])] = s;
             else
-                atomic_inc(&tile_counts[tile]);
+                atomic_inc(&tile_counters[tile]);
         }
     }
 }
