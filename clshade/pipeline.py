@@ -161,7 +161,7 @@ class Renderer:
         self._tile_list_capacity = 0
         self._tile_lists = self._empty(4)
         n_pixels = self.width * self.height
-        self._vis_tri, self._vis_bary = self._empty(4 * n_pixels), self._empty(8 * n_pixels)
+        self._vis_tri, self._vis_b1, self._vis_b2 = (self._empty(4 * n_pixels) for _ in range(3))
         self._images: dict[str, cl.Buffer] = {}
 
     def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
@@ -291,7 +291,7 @@ class Renderer:
         self._record("raster", raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
                self._tile_offsets,
                self._tile_lists, np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-               np.int32(n_tiles), self._vis_tri, self._vis_bary))
+               np.int32(n_tiles), self._vis_tri, self._vis_b1, self._vis_b2))
 
     def triangle_ids(self) -> np.ndarray:
         """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
@@ -363,8 +363,9 @@ class Renderer:
             self._images[variant.output] = self._empty(3 * np.dtype(dtype).itemsize * n_pixels)
         image_buffer = self._images[variant.output]
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
-        self._record("shade", kernel(self.device.queue, (_padded(n_pixels),), (GROUP,), np.int32(n_pixels),
-                             self._vis_tri, self._vis_bary, self._faces, self._world, self._normals,
+        work_items = -(-n_pixels // variant.shade_lanes)
+        self._record("shade", kernel(self.device.queue, (_padded(work_items),), (GROUP,), np.int32(n_pixels),
+                             self._vis_tri, self._vis_b1, self._vis_b2, self._faces, self._world, self._normals,
                              self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
                              np.int32(self.n_lights), background, image_buffer))
         image = np.empty((self.height, self.width, 3), dtype=dtype)

@@ -14,7 +14,7 @@ from typing import Optional
 from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
 from clshade.scene import Scene, Shading
 
-TILE_W = 16   # a tile is one raster work-item: 16 x 16 pixels amortize each triangle's setup over its rows
+TILE_W = 16
 TILE_H = 16
 MAX_SPECIALIZED_LIGHTS = 8
 MAX_SQUARING_EXPONENT = 2 ** 24   # integers up to here are exact in float32; pow() takes larger ones
@@ -59,7 +59,7 @@ class Variant:
     def _common(self) -> list[str]:
         options = ["-cl-std=CL1.2"]
         if self.math == "fast":
-            options += ["-cl-fast-relaxed-math", "-DMATH_FAST"]
+            options += ["-cl-mad-enable", "-cl-no-signed-zeros", "-DMATH_FAST"]
         return options
 
     def _lighting(self) -> list[str]:
@@ -96,8 +96,13 @@ class Variant:
     def raster_options(self) -> list[str]:
         return self._common() + [f"-DTILE_W={TILE_W}", f"-DTILE_H={TILE_H}"]
 
+    @property
+    def shade_lanes(self) -> int:
+        """Pixels per shade work-item: one 256-bit vector of the shading arithmetic's type."""
+        return 4 if self.precision == "float64" else 8
+
     def shade_options(self) -> list[str]:
-        options = self._common() + [f"-DMETHOD_{self.method.upper()}"]
+        options = self._common() + [f"-DLANES={self.shade_lanes}", f"-DMETHOD_{self.method.upper()}"]
         if self.method != "flat":
             options += self._lighting()
         if self.method == "phong" and self.renormalize:

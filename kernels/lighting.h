@@ -1,5 +1,6 @@
 /* The illumination equations of the scene contract, once, for every shading method: flat, Gouraud and Phong
- * shading differ in where they call illuminate(), never in how it lights.
+ * shading differ in where they call illuminate(), never in how it lights. It lights LANES points at once
+ * (lanes.h): one vertex or triangle per call in the earlier stages, eight pixels in the shade stage.
  *
  * Build options:
  *   MODEL_BLINN             Blinn-Phong specular (default: Phong)
@@ -15,7 +16,7 @@
 #define CLSHADE_LIGHTING_H
 
 #include "types.h"
-#include "precision.h"
+#include "lanes.h"
 
 #ifdef N_LIGHTS
 #if N_LIGHTS > 0
@@ -30,86 +31,123 @@ __constant int light_types[N_LIGHTS] = {LIGHT_TYPES};
 #define LIGHT_TYPE(lights, i) ((lights)[i].type)
 #endif
 
-/* x^k for an integer k >= 0 by repeated squaring: log2(k) multiplies, far cheaper than pow's exp and log; with
- * a compile-time k the loop unrolls */
-real power_by_squaring(real x, int k)
+/* A material as the lanes see it: the model's exponent only. */
+typedef struct {
+    vec3_lanes ambient, kd, ks;
+    real_lanes exponent;
+} surface_lanes;
+
+/* one material in every lane */
+surface_lanes uniform_surface(__global const material_t *m)
 {
-    real result = 1;
-    for (; k > 0; k >>= 1) {
+    surface_lanes s = {uniform3(m->ambient), uniform3(m->kd), uniform3(m->ks),
+#ifdef MODEL_BLINN
+                       (real_lanes)(real)m->beta};
+#else
+                       (real_lanes)(real)m->alpha};
+#endif
+    return s;
+}
+
+#if defined(SPEC_EXPONENT)
+/* x^k for the compile-time integer k >= 0 by repeated squaring: log2(k) multiplies, unrolled, far cheaper than
+ * pow's exp and log */
+real_lanes power_by_squaring(real_lanes x)
+{
+    real_lanes result = 1;
+    for (int k = SPEC_EXPONENT; k > 0; k >>= 1) {
         if (k & 1)
             result *= x;
         x *= x;
     }
     return result;
 }
+#elif defined(SPEC_INTEGER)
+/* x^e for integers e >= 0 (exact in real up to 2^24) that differ between lanes: the bits of e by halving */
+real_lanes power_by_squaring(real_lanes x, real_lanes e)
+{
+    real_lanes result = 1;
+    while (ANY(e > 0)) {
+        real_lanes halved = floor(e * (real)0.5);
+        result = SELECT(result, result * x, e > 2 * halved);
+        x *= x;
+        e = halved;
+    }
+    return result;
+}
+#endif
 
 /* max(x, 0)^e with the contract's 0^0 = 1 */
-real specular_power(real x, real e)
+real_lanes specular_power(real_lanes x, real_lanes e)
 {
     x = max(x, (real)0);
 #if defined(SPEC_EXPONENT)
-    return power_by_squaring(x, SPEC_EXPONENT);
+    return power_by_squaring(x);
 #elif defined(SPEC_INTEGER)
-    return power_by_squaring(x, (int)e);
+    return power_by_squaring(x, e);
 #else
-    /* x = 0: 0^0 = 1 and 0^e = 0 for e > 0, written out because powr and native_powr leave x = 0 undefined */
-    return x > 0 ? POSITIVE_POW(x, e) : (e == 0 ? (real)1 : (real)0);
+    /* x = 0: 0^0 = 1 and 0^e = 0 for e > 0, chosen apart because powr and native_powr leave x = 0 undefined */
+    return SELECT(SELECT((real_lanes)0, (real_lanes)1, e == 0), POSITIVE_POW(x, e), x > 0);
 #endif
 }
 
 /* 1 / (a + b d + c d^2), kept finite: with a = 0 and d -> 0 the denominator underflows, and an infinite
  * attenuation would turn a zero term into NaN. */
-real attenuation(float4 abc, real d)
+real_lanes attenuation(float4 abc, real_lanes d)
 {
-    real denom = (real)abc.x + d * ((real)abc.y + d * (real)abc.z);
-    return denom > (real)1 / REAL_MAX ? (real)1 / denom : REAL_MAX;
+    real_lanes denom = (real)abc.x + d * ((real)abc.y + d * (real)abc.z);
+    return SELECT((real_lanes)REAL_MAX, 1 / denom, denom > (real)1 / REAL_MAX);
 }
 
-/* Colour at the eye-relative point p (the eye is the origin) with unit normal n, before clamping. */
-real3 illuminate(real3 p, real3 n, __global const material_t *m,
-                        __global const light_t *lights, int n_lights)
+/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. */
+vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s, __global const light_t *lights,
+                      int n_lights)
 {
 #ifdef NO_AMBIENT
-    real3 color = (real3)(0);
+    vec3_lanes color = splat3(0);
 #else
-    real3 color = to_real3(m->ambient.xyz);
+    vec3_lanes color = s->ambient;
 #endif
 #ifndef NO_SPECULAR
-    real dist_eye = LENGTH(p);
+    real_lanes dist_eye = length3(p);
     /* a point at the eye has no view direction: take the normal's, the direction of a mirror highlight */
-    real3 v = dist_eye > 0 ? -p / dist_eye : n;
+    vec3_lanes v = select3(n, div3(p, -dist_eye), dist_eye > 0);
 #endif
     for (int i = 0; i < LIGHT_COUNT(n_lights); ++i) {
         __global const light_t *light = &lights[i];
-        real3 l;
-        real att = 1;
+        vec3_lanes l;
+        real_lanes att = 1;
+        real_lanes ln;
+        mask_lanes lit;
         if (LIGHT_TYPE(lights, i) == LIGHT_POINT) {
-            real3 to_light = to_real3(light->position.xyz) - p;
-            real d = LENGTH(to_light);
-            if (!(d > 0))
-                continue;   /* the light on the surface point contributes nothing */
-            l = to_light / d;
+            vec3_lanes to_light = sub3(uniform3(light->position), p);
+            real_lanes d = length3(to_light);
+            l = div3(to_light, d);
             att = attenuation(light->attenuation, d);
+            ln = dot3(l, n);
+            lit = (d > 0) & (ln > 0);   /* a light on the surface point contributes nothing */
         } else {
-            l = to_real3(light->position.xyz);
+            l = uniform3(light->position);
+            ln = dot3(l, n);
+            lit = ln > 0;
         }
-        real ln = dot(l, n);
-        if (!(ln > 0))
-            continue;       /* no diffuse, and a light behind the surface makes no highlight */
-        real3 term = to_real3(m->kd.xyz) * ln * to_real3(light->diffuse.xyz);
+        /* unlit: no diffuse, and a light behind the surface makes no highlight */
+        if (!ANY(lit))
+            continue;
+        vec3_lanes term = mul3(scale3(s->kd, ln), uniform3(light->diffuse));
 #ifndef NO_SPECULAR
 #ifdef MODEL_BLINN
-        real3 h = l + v;
-        real h_len = LENGTH(h);
+        vec3_lanes h = add3(l, v);
+        real_lanes h_len = length3(h);
         /* l = -v: the halfway vector has no direction and the highlight is 0 */
-        real spec = h_len > 0 ? specular_power(dot(n, h / h_len), (real)m->beta) : 0;
+        real_lanes spec = SELECT((real_lanes)0, specular_power(dot3(n, h) / h_len, s->exponent), h_len > 0);
 #else
-        real3 r = 2 * ln * n - l;
-        real spec = specular_power(dot(r, v), (real)m->alpha);
+        vec3_lanes r = sub3(scale3(n, 2 * ln), l);
+        real_lanes spec = specular_power(dot3(r, v), s->exponent);
 #endif
-        term += to_real3(m->ks.xyz) * spec * to_real3(light->specular.xyz);
+        term = add3(term, mul3(scale3(s->ks, spec), uniform3(light->specular)));
 #endif
-        color += att * term;
+        color = select3(color, add3(color, scale3(term, att)), lit);
     }
     return color;
 }

@@ -1,6 +1,6 @@
 /* The floating type of lighting and interpolation: float, or double with CLSHADE_FP64 (needs cl_khr_fp64).
  * Geometry buffers stay float32 either way; only the arithmetic of shading changes.
- * MATH_FAST (with -cl-fast-relaxed-math) takes the native_ functions where they are faster, in float only. */
+ * MATH_FAST takes the native_ functions where they are faster, in float only. */
 #ifndef CLSHADE_PRECISION_H
 #define CLSHADE_PRECISION_H
 

@@ -1,38 +1,122 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
  * into a visibility buffer (the original triangle index and its perspective-correct barycentrics per pixel).
  * One work-item per tile, its depths in private memory: tiles run in parallel and none writes another's
- * pixels. Each triangle is walked only over the tile rows its bounding box spans, its edge functions stepped
- * from row to row.
- * Build options: TILE_W, TILE_H; COVERAGE_COUNT: a debug output instead, how many screen triangles cover each
- * pixel centre (no depth test), written to vis_tri, so that watertightness can be tested directly. */
+ * pixels. A triangle is walked only over the tile rows and columns its bounding box spans, eight pixels of a
+ * row at a time in vector lanes, so that a CPU compiler maps them to SIMD instructions.
+ * Build options: TILE_W (a multiple of 8), TILE_H; COVERAGE_COUNT: a debug output instead, how many screen triangles
+ * cover each pixel centre (no depth test), written to vis_tri, so that watertightness can be tested directly. */
 #include "raster_tri.h"
 
-/* Narrows [*lo, *hi] to the pixels i of one row inside an edge: E(i) + bias = k - step i >= 0, with k the
- * biased edge value at pixel 0 of the row. A float quotient (k times the triangle's 1 / step) places the
- * bound, exact integer tests settle it: where the bound falls inside the image (below 2^14) float's 24 bits
- * put it within a pixel, and a bound outside the span is clamped to it before any test. */
-void clip_span(long k, long step, float inv_step, long *lo, long *hi)
+/* A tile row is walked in chunks of 8 lanes: 16-wide vectors in function arguments break PyPI's PoCL 3.0. */
+#define CHUNK 8
+#define CHUNKS (TILE_W / CHUNK)
+#if TILE_W % CHUNK != 0
+#error "TILE_W must be a multiple of 8"
+#endif
+typedef int8 chunk_int;
+typedef float8 chunk_float;
+#define LANE_INDEX ((chunk_int)(0, 1, 2, 3, 4, 5, 6, 7))
+
+/* A triangle whose bounding box is below 2^14 grid units (64 px) each way is small: over the rows of its box
+ * and any column of a tile its edge functions stay below 2^30 in magnitude, so they are exact in int lanes. */
+#define SMALL_EXTENT (1 << 14)
+
+/* The depth test's order: nearest wins, the lower triangle index on exact ties, then the earlier piece of one
+ * clipped triangle (pieces never overlap but where snapping folded one away); never the list order, which is
+ * the scheduling's. Component-wise on rows. */
+#define NEARER(z, tri, piece, best_z, best_tri, best_piece) \
+    ((z) < (best_z) || ((z) == (best_z) && ((tri) < (best_tri) || ((tri) == (best_tri) && (piece) < (best_piece)))))
+
+/* The nearest fragment so far at each pixel of the tile (depth 2 is beyond every accepted one). */
+typedef struct {
+    float z[TILE_H][TILE_W];
+    int tri[TILE_H][TILE_W];       /* COVERAGE_COUNT: the count */
+    int piece[TILE_H][TILE_W];
+    float b1[TILE_H][TILE_W], b2[TILE_H][TILE_W];
+} tile_t;
+
+/* Depth-tests the chunk at row r, column c of the tile against the triangle and keeps the winners with their
+ * perspective-correct barycentrics. e0, e1, e2: the unbiased edge values at the lanes' pixel centres; covered:
+ * the lanes inside the triangle, by the exact integer test. */
+void draw_chunk(tile_t *tile, int r, int c, const raster_tri_t *rt, float3 z_over_area,
+                chunk_float e0, chunk_float e1, chunk_float e2, chunk_int covered)
 {
-    if (step == 0) {
-        if (k < 0)
-            *hi = *lo - 1;      /* a horizontal edge with this row outside it */
+    /* window depth is affine on screen: the screen-space barycentric blend of the vertices'; nothing beyond far */
+    chunk_float z = e0 * z_over_area.x + e1 * z_over_area.y + e2 * z_over_area.z;
+    covered &= z <= 1.0f;
+#ifdef COVERAGE_COUNT
+    vstore8(vload8(0, &tile->tri[r][c]) + (covered & 1), 0, &tile->tri[r][c]);
+#else
+    chunk_float best_z = vload8(0, &tile->z[r][c]);
+    chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
+    chunk_int win = covered & NEARER(z, rt->tri, rt->piece, best_z, best_tri, best_piece);
+    if (!any(win))
         return;
+    /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w */
+    chunk_float q0 = e0 * rt->inv_w.x, q1 = e1 * rt->inv_w.y, q2 = e2 * rt->inv_w.z;
+    chunk_float q_sum = q0 + q1 + q2;
+    chunk_float b1 = (q0 * rt->bary[0].y + q1 * rt->bary[1].y + q2 * rt->bary[2].y) / q_sum;
+    chunk_float b2 = (q0 * rt->bary[0].z + q1 * rt->bary[1].z + q2 * rt->bary[2].z) / q_sum;
+    vstore8(select(best_z, z, win), 0, &tile->z[r][c]);
+    vstore8(select(best_tri, (chunk_int)rt->tri, win), 0, &tile->tri[r][c]);
+    vstore8(select(best_piece, (chunk_int)rt->piece, win), 0, &tile->piece[r][c]);
+    vstore8(select(vload8(0, &tile->b1[r][c]), b1, win), 0, &tile->b1[r][c]);
+    vstore8(select(vload8(0, &tile->b2[r][c]), b2, win), 0, &tile->b2[r][c]);
+#endif
+}
+
+/* A small triangle: edge values in int lanes, stepped exactly from row to row, over the chunks of its
+ * bounding box's columns. */
+void draw_small(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 z_over_area,
+                int x_first, int y_first, int row_first, int row_last, int col_first, int col_last)
+{
+    for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
+        long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
+        chunk_int e0 = (int)edge_value(&e[0], px, py) - (int)(256 * e[0].dy) * LANE_INDEX;
+        chunk_int e1 = (int)edge_value(&e[1], px, py) - (int)(256 * e[1].dy) * LANE_INDEX;
+        chunk_int e2 = (int)edge_value(&e[2], px, py) - (int)(256 * e[2].dy) * LANE_INDEX;
+        for (int row = row_first; row <= row_last; ++row) {
+            chunk_int covered = (e0 + (int)e[0].bias >= 0) & (e1 + (int)e[1].bias >= 0) &
+                                (e2 + (int)e[2].bias >= 0);
+            if (any(covered))
+                draw_chunk(tile, row - y_first, c, rt, z_over_area, convert_float8(e0), convert_float8(e1),
+                           convert_float8(e2), covered);
+            e0 += (int)(256 * e[0].dx);
+            e1 += (int)(256 * e[1].dx);
+            e2 += (int)(256 * e[2].dx);
+        }
     }
-    float bound = (float)k * inv_step;
-    if (step > 0) {             /* covered up to the bound: the last covered i in [lo - 1, hi] */
-        long c = bound < (float)(*lo - 1) ? *lo - 1 : bound > (float)*hi ? *hi : (long)floor(bound);
-        while (c >= *lo && k - step * c < 0)
-            c--;
-        while (c < *hi && k - step * (c + 1) >= 0)
-            c++;
-        *hi = c;
-    } else {                    /* covered from the bound on: the first covered i in [lo, hi + 1] */
-        long c = bound > (float)(*hi + 1) ? *hi + 1 : bound < (float)*lo ? *lo : (long)ceil(bound);
-        while (c <= *hi && k - step * c < 0)
-            c++;
-        while (c > *lo && k - step * (c - 1) >= 0)
-            c--;
-        *lo = c;
+}
+
+/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), lane by lane. */
+void draw_large(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 z_over_area,
+                int x_first, int y_first, int row_first, int row_last, int col_first, int col_last)
+{
+    for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
+        long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
+        long k0 = edge_value(&e[0], px, py), k1 = edge_value(&e[1], px, py), k2 = edge_value(&e[2], px, py);
+        for (int row = row_first; row <= row_last; ++row) {
+            float f0[CHUNK], f1[CHUNK], f2[CHUNK];
+            int covered[CHUNK];
+            long e0 = k0, e1 = k1, e2 = k2;
+            int any_covered = 0;
+            for (int lane = 0; lane < CHUNK; ++lane) {
+                f0[lane] = (float)e0;
+                f1[lane] = (float)e1;
+                f2[lane] = (float)e2;
+                covered[lane] = e0 + e[0].bias >= 0 && e1 + e[1].bias >= 0 && e2 + e[2].bias >= 0 ? -1 : 0;
+                any_covered |= covered[lane];
+                e0 -= 256 * e[0].dy;
+                e1 -= 256 * e[1].dy;
+                e2 -= 256 * e[2].dy;
+            }
+            if (any_covered)
+                draw_chunk(tile, row - y_first, c, rt, z_over_area, vload8(0, f0), vload8(0, f1), vload8(0, f2),
+                           vload8(0, covered));
+            k0 += 256 * e[0].dx;
+            k1 += 256 * e[1].dx;
+            k2 += 256 * e[2].dx;
+        }
     }
 }
 
@@ -41,98 +125,53 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
                               __global const int *tile_lists,
                               int width, int height, int tiles_x, int n_tiles,
                               __global int *vis_tri,              /* original triangle index, -1: background */
-                              __global float2 *vis_bary)          /* barycentrics 1 and 2; 0 is 1 - both */
+                              __global float *vis_b1,             /* barycentrics 1 and 2; 0 is 1 - both */
+                              __global float *vis_b2)
 {
-    int tile = get_global_id(0);
-    if (tile >= n_tiles)
+    int tile_index = get_global_id(0);
+    if (tile_index >= n_tiles)
         return;
-    int x_first = tile % tiles_x * TILE_W, y_first = tile / tiles_x * TILE_H;
+    int x_first = tile_index % tiles_x * TILE_W, y_first = tile_index / tiles_x * TILE_H;
     int x_last = min(x_first + TILE_W, width) - 1, y_last = min(y_first + TILE_H, height) - 1;
 
-    /* depth 2 is beyond every accepted fragment (window depth <= 1) */
-    float best_z[TILE_H][TILE_W];
-    int best_tri[TILE_H][TILE_W], best_slot[TILE_H][TILE_W], best_piece[TILE_H][TILE_W];
+    tile_t tile;
     for (int r = 0; r < TILE_H; ++r) {
-        for (int c = 0; c < TILE_W; ++c) {
-            best_z[r][c] = 2.0f;
-            best_slot[r][c] = -1;
-            best_piece[r][c] = 0;
+        for (int c = 0; c < TILE_W; c += CHUNK) {
+            vstore8((chunk_float)2.0f, 0, &tile.z[r][c]);
 #ifdef COVERAGE_COUNT
-            best_tri[r][c] = 0;     /* the count */
+            vstore8((chunk_int)0, 0, &tile.tri[r][c]);
 #else
-            best_tri[r][c] = -1;
+            vstore8((chunk_int)-1, 0, &tile.tri[r][c]);
 #endif
+            vstore8((chunk_int)0, 0, &tile.piece[r][c]);
+            vstore8((chunk_float)0.0f, 0, &tile.b1[r][c]);
+            vstore8((chunk_float)0.0f, 0, &tile.b2[r][c]);
         }
     }
 
-    for (int k = tile_offsets[tile]; k < tile_offsets[tile + 1]; ++k) {
-        int slot = tile_lists[k];
-        raster_tri_t rt = raster_tris[slot];
+    for (int k = tile_offsets[tile_index]; k < tile_offsets[tile_index + 1]; ++k) {
+        raster_tri_t rt = raster_tris[tile_lists[k]];
         edge_t e[3];
         triangle_edges(&rt, e);
-        int row_first = max(y_first, first_center(min(min(rt.y.x, rt.y.y), rt.y.z)));
-        int row_last = min(y_last, last_center(max(max(rt.y.x, rt.y.y), rt.y.z), height));
-        /* biased edge values at pixel 0 of the first row; each row down adds 256 dx */
-        long k_row[3], step[3];
-        float inv_step[3];
-        for (int j = 0; j < 3; ++j) {
-            k_row[j] = edge_value(&e[j], PIXEL_CENTER(0), PIXEL_CENTER(row_first)) + e[j].bias;
-            step[j] = 256 * e[j].dy;
-            inv_step[j] = step[j] != 0 ? 1.0f / (float)step[j] : 0.0f;
-        }
-        float area2 = (float)(edge_value(&e[0], rt.x.x, rt.y.x));
-        float3 z_over_area = rt.z.xyz / area2;
-        for (int row = row_first; row <= row_last; ++row) {
-            long lo = x_first, hi = x_last;
-            clip_span(k_row[0], step[0], inv_step[0], &lo, &hi);
-            clip_span(k_row[1], step[1], inv_step[1], &lo, &hi);
-            clip_span(k_row[2], step[2], inv_step[2], &lo, &hi);
-            /* the unbiased edge values at the span's first pixel, stepped exactly along it */
-            long e0 = k_row[0] - e[0].bias - step[0] * lo, e1 = k_row[1] - e[1].bias - step[1] * lo,
-                 e2 = k_row[2] - e[2].bias - step[2] * lo;
-            for (long i = lo; i <= hi; ++i, e0 -= step[0], e1 -= step[1], e2 -= step[2]) {
-                /* window depth is affine on screen: the screen-space barycentric blend of the vertices' */
-                float z = (float)e0 * z_over_area.x + (float)e1 * z_over_area.y + (float)e2 * z_over_area.z;
-                int r = row - y_first, c = (int)(i - x_first);
-#ifdef COVERAGE_COUNT
-                best_tri[r][c] += z <= 1.0f;
-#else
-                /* nearest wins, the lower triangle index on exact ties, then the earlier piece of one clipped
-                 * triangle (pieces never overlap but where snapping folded one away): never the list order,
-                 * which is the scheduling's; nothing beyond far */
-                if (z <= 1.0f && (z < best_z[r][c] ||
-                                  (z == best_z[r][c] && (rt.tri < best_tri[r][c] ||
-                                                         (rt.tri == best_tri[r][c] && rt.piece < best_piece[r][c]))))) {
-                    best_piece[r][c] = rt.piece;
-                    best_z[r][c] = z;
-                    best_tri[r][c] = rt.tri;
-                    best_slot[r][c] = slot;
-                }
-#endif
-            }
-            for (int j = 0; j < 3; ++j)
-                k_row[j] += 256 * e[j].dx;
-        }
+        int x_min = min(min(rt.x.x, rt.x.y), rt.x.z), x_max = max(max(rt.x.x, rt.x.y), rt.x.z);
+        int y_min = min(min(rt.y.x, rt.y.y), rt.y.z), y_max = max(max(rt.y.x, rt.y.y), rt.y.z);
+        /* the tile's rows and columns whose pixel centres the bounding box holds */
+        int row_first = max(y_first, first_center(y_min)), row_last = min(y_last, last_center(y_max, height));
+        int col_first = max(0, first_center(x_min) - x_first);
+        int col_last = min(x_last, last_center(x_max, width)) - x_first;
+        float3 z_over_area = rt.z.xyz / (float)edge_value(&e[0], rt.x.x, rt.y.x);
+        if (x_max - x_min < SMALL_EXTENT && y_max - y_min < SMALL_EXTENT)
+            draw_small(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
+        else
+            draw_large(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
     }
 
     for (int row = y_first; row <= y_last; ++row) {
-        long py = PIXEL_CENTER(row);
-        for (int x = x_first; x <= x_last; ++x) {
-            int r = row - y_first, c = x - x_first;
-            int pixel = row * width + x;
-            vis_tri[pixel] = best_tri[r][c];
-            if (best_slot[r][c] < 0)
-                continue;
-            raster_tri_t rt = raster_tris[best_slot[r][c]];
-            edge_t e[3];
-            triangle_edges(&rt, e);
-            long px = PIXEL_CENTER(x);
-            /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w */
-            float3 q = (float3)((float)edge_value(&e[0], px, py), (float)edge_value(&e[1], px, py),
-                                (float)edge_value(&e[2], px, py)) * rt.inv_w.xyz;
-            float3 bary = (q.x * rt.bary[0].xyz + q.y * rt.bary[1].xyz + q.z * rt.bary[2].xyz) /
-                          (q.x + q.y + q.z);
-            vis_bary[pixel] = bary.yz;
+        int r = row - y_first, pixel = row * width + x_first;
+        for (int c = 0; c <= x_last - x_first; ++c) {
+            vis_tri[pixel + c] = tile.tri[r][c];
+            vis_b1[pixel + c] = tile.b1[r][c];
+            vis_b2[pixel + c] = tile.b2[r][c];
         }
     }
 }

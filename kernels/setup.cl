@@ -87,9 +87,10 @@ __kernel void setup_triangles(int n_tris,
 
 #ifdef METHOD_FLAT
     /* lit at the original triangle's centroid, also when the near plane clips it */
-    float3 centroid = (world[f.x].xyz + world[f.y].xyz + world[f.z].xyz) / 3.0f;
-    real3 color = illuminate(to_real3(centroid), to_real3(n), &materials[f.w], lights, n_lights);
-    tri_color_out[t] = (float4)(convert_float3(clamp(color, (real)0, (real)1)), 1.0f);
+    float4 centroid = (world[f.x] + world[f.y] + world[f.z]) / 3.0f;
+    surface_lanes s = uniform_surface(&materials[f.w]);
+    tri_color_out[t] = float4_of(clamp3(illuminate(uniform3(centroid), uniform3((float4)(n, 0.0f)), &s, lights,
+                                                   n_lights), 0, 1), 1.0f);
 #endif
 
     float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};

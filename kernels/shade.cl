@@ -1,20 +1,63 @@
-/* Stage 5, shading: one work-item per pixel reads the visibility buffer and colours the pixel once, however deep
- * the overdraw was. Flat and Gouraud take their colours from the earlier stages; Phong shading interpolates
- * the normal and position, renormalizes and lights per fragment.
- * Build options: METHOD_FLAT | METHOD_GOURAUD | METHOD_PHONG, RENORMALIZE, OUTPUT_UCHAR, plus lighting.h's. */
+/* Stage 5, shading: each work-item colours LANES consecutive pixels from the visibility buffer, each pixel
+ * once, however deep the overdraw was. Flat and Gouraud take their colours from the earlier stages; Phong
+ * shading interpolates the normal and position, renormalizes and lights per fragment. The fragments' data
+ * are gathered pixel by pixel, then lit LANES at a time in vector lanes.
+ * Build options: LANES (pixels per work-item), METHOD_FLAT | METHOD_GOURAUD | METHOD_PHONG, RENORMALIZE,
+ * OUTPUT_UCHAR, plus lighting.h's. */
 #include "lighting.h"
 
 /* The image is packed RGB, three values a pixel, as the host returns it: no alpha to read back or strip. */
 #ifdef OUTPUT_UCHAR
 typedef uchar channel_t;
 /* the PNG's 8-bit value: value * 255 rounded to nearest */
-#define STORE(c) vstore3(convert_uchar3_sat_rte((c) * 255.0f), pixel, image)
+#define STORE(c, pixel) vstore3(convert_uchar3_sat_rte((c) * 255.0f), pixel, image)
 #else
 typedef float channel_t;
-#define STORE(c) vstore3((c), pixel, image)
+#define STORE(c, pixel) vstore3((c), pixel, image)
 #endif
 
 #ifndef METHOD_FLAT
+/* Per-lane arrays of three components, one element per lane. */
+typedef real lane_vec3[3][LANES];
+
+vec3_lanes load3(const lane_vec3 a)
+{
+    vec3_lanes v = {LOAD_LANES(a[0]), LOAD_LANES(a[1]), LOAD_LANES(a[2])};
+    return v;
+}
+
+void put3(real3 v, int k, lane_vec3 a)
+{
+    a[0][k] = v.x;
+    a[1][k] = v.y;
+    a[2][k] = v.z;
+}
+
+/* Each lane's material: a single load when the lanes share one (one mesh, or most pixels of several). */
+surface_lanes lane_surfaces(const int material[LANES], __global const material_t *materials)
+{
+    int shared = 1;
+    for (int k = 1; k < LANES; ++k)
+        shared &= material[k] == material[0];
+    if (shared)
+        return uniform_surface(&materials[material[0]]);
+    lane_vec3 ambient, kd, ks;
+    real exponent[LANES];
+    for (int k = 0; k < LANES; ++k) {
+        __global const material_t *m = &materials[material[k]];
+        put3(to_real3(m->ambient.xyz), k, ambient);
+        put3(to_real3(m->kd.xyz), k, kd);
+        put3(to_real3(m->ks.xyz), k, ks);
+#ifdef MODEL_BLINN
+        exponent[k] = m->beta;
+#else
+        exponent[k] = m->alpha;
+#endif
+    }
+    surface_lanes s = {load3(ambient), load3(kd), load3(ks), LOAD_LANES(exponent)};
+    return s;
+}
+
 /* A vertex's normal, or where it has none (w = 0) the face normal of the triangle being drawn. */
 real3 vertex_normal(float4 n, float4 face_n)
 {
@@ -24,7 +67,8 @@ real3 vertex_normal(float4 n, float4 face_n)
 
 __kernel void shade_pixels(int n_pixels,
                            __global const int *vis_tri,
-                           __global const float2 *vis_bary,
+                           __global const float *vis_b1,
+                           __global const float *vis_b2,
                            __global const int4 *faces,
                            __global const float4 *world,
                            __global const float4 *normals,
@@ -36,47 +80,100 @@ __kernel void shade_pixels(int n_pixels,
                            float4 background,
                            __global channel_t *image)
 {
-    int pixel = get_global_id(0);
-    if (pixel >= n_pixels)
+    int first = get_global_id(0) * LANES;
+    if (first >= n_pixels)
         return;
-    int t = vis_tri[pixel];
-    if (t < 0) {
-        STORE(background.xyz);
+    int count = min(LANES, n_pixels - first);
+    int tri[LANES];
+    int drawn = 0;
+    for (int k = 0; k < LANES; ++k) {
+        tri[k] = k < count ? vis_tri[first + k] : -1;
+        drawn |= tri[k] >= 0;
+    }
+    if (!drawn) {
+        for (int k = 0; k < count; ++k)
+            STORE(background.xyz, first + k);
         return;
     }
 #ifdef METHOD_FLAT
-    STORE(tri_colors[t].xyz);
+    for (int k = 0; k < count; ++k)
+        STORE(tri[k] >= 0 ? tri_colors[tri[k]].xyz : background.xyz, first + k);
 #else
-    int4 f = faces[t];
-    float2 b12 = vis_bary[pixel];
-    real3 b = (real3)((real)1 - (real)b12.x - (real)b12.y, (real)b12.x, (real)b12.y);
-    float4 face_n = tri_normals[t];
-    __global const material_t *m = &materials[f.w];
-    int v[3] = {f.x, f.y, f.z};
+    /* background lanes gather a harmless fragment: triangle 0's first vertex, lit and then discarded */
+    int material[LANES];
+    real weight[3][LANES];
 #ifdef METHOD_GOURAUD
-    real3 c[3];
-    for (int k = 0; k < 3; ++k) {
-        float4 vc = vertex_colors[v[k]];
-        /* w = 0: the vertex has no normal of its own; light it with this triangle's face normal */
-        c[k] = vc.w > 0.0f ? to_real3(vc.xyz)
-                           : clamp(illuminate(to_real3(world[v[k]].xyz), to_real3(face_n.xyz), m, lights,
-                                              n_lights), (real)0, (real)1);
-    }
-    real3 color = b.x * c[0] + b.y * c[1] + b.z * c[2];
+    lane_vec3 color_sum;
+    int unlit_vertices = 0;   /* some vertex has no colour (no normal): lit here with the face normal */
 #else
-    real3 p = b.x * to_real3(world[v[0]].xyz) + b.y * to_real3(world[v[1]].xyz) + b.z * to_real3(world[v[2]].xyz);
-    real3 n = b.x * vertex_normal(normals[v[0]], face_n) + b.y * vertex_normal(normals[v[1]], face_n) +
-              b.z * vertex_normal(normals[v[2]], face_n);
-    real n_len = LENGTH(n);
+    lane_vec3 position, normal, face_normal;
+#endif
+    for (int k = 0; k < LANES; ++k) {
+        int t = max(tri[k], 0);
+        int4 f = faces[t];
+        real b1 = tri[k] >= 0 ? vis_b1[first + k] : 0, b2 = tri[k] >= 0 ? vis_b2[first + k] : 0;
+        real3 b = (real3)((real)1 - b1 - b2, b1, b2);
+        material[k] = f.w;
+        weight[0][k] = b.x;
+        weight[1][k] = b.y;
+        weight[2][k] = b.z;
+#ifdef METHOD_GOURAUD
+        float4 c0 = vertex_colors[f.x], c1 = vertex_colors[f.y], c2 = vertex_colors[f.z];
+        /* w = 0: no colour (0 here), the vertex is lit below */
+        put3(b.x * to_real3(c0.xyz) + b.y * to_real3(c1.xyz) + b.z * to_real3(c2.xyz), k, color_sum);
+        unlit_vertices |= c0.w == 0.0f || c1.w == 0.0f || c2.w == 0.0f;
+#else
+        float4 face_n = tri_normals[t];
+        put3(to_real3(face_n.xyz), k, face_normal);
+        put3(b.x * to_real3(world[f.x].xyz) + b.y * to_real3(world[f.y].xyz) + b.z * to_real3(world[f.z].xyz),
+             k, position);
+        put3(b.x * vertex_normal(normals[f.x], face_n) + b.y * vertex_normal(normals[f.y], face_n) +
+             b.z * vertex_normal(normals[f.z], face_n), k, normal);
+#endif
+    }
+#ifdef METHOD_GOURAUD
+    vec3_lanes color = load3(color_sum);
+    if (unlit_vertices) {
+        lane_vec3 face_normal;
+        for (int k = 0; k < LANES; ++k)
+            put3(to_real3(tri_normals[max(tri[k], 0)].xyz), k, face_normal);
+        vec3_lanes face_n = load3(face_normal);
+        surface_lanes s = lane_surfaces(material, materials);
+        for (int v = 0; v < 3; ++v) {
+            lane_vec3 vertex_position;
+            real unlit_weight[LANES];
+            for (int k = 0; k < LANES; ++k) {
+                int4 f = faces[max(tri[k], 0)];
+                int vertex = v == 0 ? f.x : v == 1 ? f.y : f.z;
+                put3(to_real3(world[vertex].xyz), k, vertex_position);
+                unlit_weight[k] = vertex_colors[vertex].w == 0.0f ? weight[v][k] : 0;
+            }
+            real_lanes w = LOAD_LANES(unlit_weight);
+            if (!ANY(w > 0))
+                continue;
+            vec3_lanes c = clamp3(illuminate(load3(vertex_position), face_n, &s, lights, n_lights), 0, 1);
+            color = select3(color, add3(color, scale3(c, w)), w > 0);
+        }
+    }
+#else
+    surface_lanes s = lane_surfaces(material, materials);
+    vec3_lanes face_n = load3(face_normal);
+    vec3_lanes n = load3(normal);
+    real_lanes n_len = length3(n);
     /* opposite vertex normals can interpolate to zero length: fall back to the face normal */
-    if (!(n_len > 0))
-        n = to_real3(face_n.xyz);
+    mask_lanes no_direction = !(n_len > 0);
 #ifdef RENORMALIZE
-    else
-        n /= n_len;
+    n = div3(n, n_len);
 #endif
-    real3 color = illuminate(p, n, m, lights, n_lights);
+    n = select3(n, face_n, no_direction);
+    vec3_lanes color = illuminate(load3(position), n, &s, lights, n_lights);
 #endif
-    STORE(convert_float3(clamp(color, (real)0, (real)1)));
+    color = clamp3(color, 0, 1);
+    real r[LANES], g[LANES], bl[LANES];
+    STORE_LANES(color.x, r);
+    STORE_LANES(color.y, g);
+    STORE_LANES(color.z, bl);
+    for (int k = 0; k < count; ++k)
+        STORE(tri[k] >= 0 ? (float3)((float)r[k], (float)g[k], (float)bl[k]) : background.xyz, first + k);
 #endif
 }

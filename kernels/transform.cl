@@ -45,8 +45,8 @@ __kernel void transform_vertices(int n_vertices,
 #ifdef METHOD_GOURAUD
     float4 color = (float4)(0.0f);
     if (has_normal) {
-        real3 c = illuminate(to_real3(world.xyz), to_real3(n.xyz), &materials[mesh], lights, n_lights);
-        color = (float4)(convert_float3(clamp(c, (real)0, (real)1)), 1.0f);
+        surface_lanes s = uniform_surface(&materials[mesh]);
+        color = float4_of(clamp3(illuminate(uniform3(world), uniform3(n), &s, lights, n_lights), 0, 1), 1.0f);
     }
     color_out[i] = color;
 #endif

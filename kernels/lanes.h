@@ -1,0 +1,138 @@
+/* Lanes: shading arithmetic on LANES points at once, one per vector component, so that a CPU compiler maps it
+ * onto SIMD instructions (PoCL does not vectorize these kernels across work-items). LANES 1 (the default) is
+ * plain scalar code, for the stages that light one vertex or one triangle per work-item; the shade stage
+ * takes 8 floats or 4 doubles, 256 bits (wider vectors in function arguments break PyPI's PoCL 3.0).
+ * Conditions are masks (comparison results) and choices are SELECT()s, so that lanes never branch apart; a
+ * branch is taken only when no lane (ANY) needs the other side. */
+#ifndef CLSHADE_LANES_H
+#define CLSHADE_LANES_H
+
+#include "precision.h"
+
+#ifndef LANES
+#define LANES 1
+#endif
+
+#if LANES == 1
+typedef real real_lanes;
+typedef int mask_lanes;
+#define ANY(mask) (mask)
+#define SELECT(a, b, mask) ((mask) ? (b) : (a))
+#elif LANES == 4 || LANES == 8
+#define PASTE(a, b) a##b
+#define EXPAND_PASTE(a, b) PASTE(a, b)               /* expands LANES before pasting */
+#define WITH_LANES(name) EXPAND_PASTE(name, LANES)   /* float -> float8 */
+#ifdef CLSHADE_FP64
+typedef WITH_LANES(double) real_lanes;
+typedef WITH_LANES(long) mask_lanes;     /* a double comparison's result */
+#else
+typedef WITH_LANES(float) real_lanes;
+typedef WITH_LANES(int) mask_lanes;
+#endif
+#define ANY(mask) any(mask)
+#define SELECT(a, b, mask) select(a, b, mask)
+/* lanes from and to an array of LANES reals, one element per lane */
+#define LOAD_LANES(array) WITH_LANES(vload)(0, array)
+#define STORE_LANES(lanes, array) WITH_LANES(vstore)(lanes, 0, array)
+#else
+#error "LANES must be 1, 4 or 8"
+#endif
+
+typedef struct {
+    real_lanes x, y, z;
+} vec3_lanes;
+
+/* the same vector in every lane */
+vec3_lanes uniform3(float4 v)
+{
+    vec3_lanes u = {(real_lanes)(real)v.x, (real_lanes)(real)v.y, (real_lanes)(real)v.z};
+    return u;
+}
+
+vec3_lanes splat3(real_lanes s)
+{
+    vec3_lanes u = {s, s, s};
+    return u;
+}
+
+vec3_lanes add3(vec3_lanes a, vec3_lanes b)
+{
+    vec3_lanes u = {a.x + b.x, a.y + b.y, a.z + b.z};
+    return u;
+}
+
+vec3_lanes sub3(vec3_lanes a, vec3_lanes b)
+{
+    vec3_lanes u = {a.x - b.x, a.y - b.y, a.z - b.z};
+    return u;
+}
+
+vec3_lanes mul3(vec3_lanes a, vec3_lanes b)
+{
+    vec3_lanes u = {a.x * b.x, a.y * b.y, a.z * b.z};
+    return u;
+}
+
+vec3_lanes scale3(vec3_lanes a, real_lanes s)
+{
+    vec3_lanes u = {a.x * s, a.y * s, a.z * s};
+    return u;
+}
+
+/* a / s rather than a * (1 / s): one rounding, so that unit vectors come out as exact as the scalar code's */
+vec3_lanes div3(vec3_lanes a, real_lanes s)
+{
+    vec3_lanes u = {a.x / s, a.y / s, a.z / s};
+    return u;
+}
+
+real_lanes dot3(vec3_lanes a, vec3_lanes b)
+{
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+vec3_lanes select3(vec3_lanes a, vec3_lanes b, mask_lanes mask)
+{
+    vec3_lanes u = {SELECT(a.x, b.x, mask), SELECT(a.y, b.y, mask), SELECT(a.z, b.z, mask)};
+    return u;
+}
+
+vec3_lanes clamp3(vec3_lanes a, real lo, real hi)
+{
+    vec3_lanes u = {clamp(a.x, lo, hi), clamp(a.y, lo, hi), clamp(a.z, lo, hi)};
+    return u;
+}
+
+#if LANES == 1
+/* a point's colour for a float buffer */
+float4 float4_of(vec3_lanes v, float w)
+{
+    return (float4)((float)v.x, (float)v.y, (float)v.z, w);
+}
+#endif
+
+#if defined(MATH_FAST) && !defined(CLSHADE_FP64)
+/* no overflow-safe scaling, which fast math gives up anyway */
+real_lanes length3(vec3_lanes v)
+{
+    return native_sqrt(dot3(v, v));
+}
+#else
+/* Squares of components beyond about 2^63 overflow and below 2^-63 underflow: such lanes are first scaled by
+ * their largest component, as length() does. */
+#define LENGTH_SAFE_MAX ((real)9.2233720e18)    /* 2^63 */
+#define LENGTH_SAFE_MIN ((real)1.0842022e-19)   /* 2^-63 */
+real_lanes length3(vec3_lanes v)
+{
+    real_lanes largest = max(max(fabs(v.x), fabs(v.y)), fabs(v.z));
+    real_lanes length = sqrt(dot3(v, v));
+    mask_lanes extreme = (largest > LENGTH_SAFE_MAX) | ((largest < LENGTH_SAFE_MIN) & (largest > 0));
+    if (ANY(extreme)) {
+        vec3_lanes unit_scale = {v.x / largest, v.y / largest, v.z / largest};
+        length = SELECT(length, largest * sqrt(dot3(unit_scale, unit_scale)), extreme);
+    }
+    return length;
+}
+#endif
+
+#endif
