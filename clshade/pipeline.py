@@ -162,7 +162,7 @@ class Renderer:
         self._tile_lists = self._empty(4)
         n_pixels = self.width * self.height
         self._vis_tri, self._vis_b1, self._vis_b2 = (self._empty(4 * n_pixels) for _ in range(3))
-        self._images: dict[str, cl.Buffer] = {}
+        self._images: dict[tuple[str, int], cl.Buffer] = {}
 
     def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
         """Moves the camera and/or replaces the lights; meshes and programs stay."""
@@ -359,11 +359,13 @@ class Renderer:
         kernel = self.device.kernel("shade.cl", "shade_pixels", variant.shade_options())
         n_pixels = self.width * self.height
         dtype = np.uint8 if variant.output == "uint8" else np.float32
-        if variant.output not in self._images:
-            self._images[variant.output] = self._empty(3 * np.dtype(dtype).itemsize * n_pixels)
-        image_buffer = self._images[variant.output]
-        background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         work_items = -(-n_pixels // variant.shade_lanes)
+        key = (variant.output, variant.shade_lanes)
+        if key not in self._images:
+            # whole work-items of pixels: each writes its pixels as aligned vectors, the tail's past the image
+            self._images[key] = self._empty(3 * np.dtype(dtype).itemsize * variant.shade_lanes * work_items)
+        image_buffer = self._images[key]
+        background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         self._record("shade", kernel(self.device.queue, (_padded(work_items),), (GROUP,), np.int32(n_pixels),
                              self._vis_tri, self._vis_b1, self._vis_b2, self._faces, self._world, self._normals,
                              self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,

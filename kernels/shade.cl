@@ -6,15 +6,32 @@
  * OUTPUT_UCHAR, plus lighting.h's. */
 #include "lighting.h"
 
-/* The image is packed RGB, three values a pixel, as the host returns it: no alpha to read back or strip. */
+/* The image is packed RGB, three values a pixel, as the host returns it: no alpha to read back or strip.
+ * A work-item's LANES pixels are 3 * LANES consecutive values, written as three aligned vectors; the host pads
+ * the image buffer to whole work-items and reads back only the image. */
 #ifdef OUTPUT_UCHAR
-typedef uchar channel_t;
-/* the PNG's 8-bit value: value * 255 rounded to nearest */
-#define STORE(c, pixel) vstore3(convert_uchar3_sat_rte((c) * 255.0f), pixel, image)
+typedef WITH_LANES(uchar) channel_lanes;
+/* the PNG's 8-bit value: value * 255 rounded to nearest (even on ties), saturated; rint() rather than a
+ * convert_*_sat_rte(), which PoCL emulates in a dozen instructions */
+#define CHANNEL_LANES(v) \
+    WITH_LANES(convert_uchar)(WITH_LANES(convert_int)(clamp(rint((v) * 255.0f), 0.0f, 255.0f)))
 #else
-typedef float channel_t;
-#define STORE(c, pixel) vstore3((c), pixel, image)
+typedef WITH_LANES(float) channel_lanes;
+#define CHANNEL_LANES(v) (v)
 #endif
+
+void store_pixels(__global channel_lanes *image, int group, const float rgb[3 * LANES])
+{
+    for (int c = 0; c < 3; ++c)
+        image[3 * group + c] = CHANNEL_LANES(WITH_LANES(vload)(c, rgb));
+}
+
+void put_rgb(float3 c, int k, float rgb[3 * LANES])
+{
+    rgb[3 * k] = c.x;
+    rgb[3 * k + 1] = c.y;
+    rgb[3 * k + 2] = c.z;
+}
 
 #ifndef METHOD_FLAT
 /* Per-lane arrays of three components, one element per lane. */
@@ -78,7 +95,7 @@ __kernel void shade_pixels(int n_pixels,
                            __global const material_t *materials,
                            __global const light_t *lights, int n_lights,
                            float4 background,
-                           __global channel_t *image)
+                           __global channel_lanes *image)
 {
     int first = get_global_id(0) * LANES;
     if (first >= n_pixels)
@@ -90,14 +107,16 @@ __kernel void shade_pixels(int n_pixels,
         tri[k] = k < count ? vis_tri[first + k] : -1;
         drawn |= tri[k] >= 0;
     }
+    float rgb[3 * LANES];
     if (!drawn) {
-        for (int k = 0; k < count; ++k)
-            STORE(background.xyz, first + k);
+        for (int k = 0; k < LANES; ++k)
+            put_rgb(background.xyz, k, rgb);
+        store_pixels(image, get_global_id(0), rgb);
         return;
     }
 #ifdef METHOD_FLAT
-    for (int k = 0; k < count; ++k)
-        STORE(tri[k] >= 0 ? tri_colors[tri[k]].xyz : background.xyz, first + k);
+    for (int k = 0; k < LANES; ++k)
+        put_rgb(tri[k] >= 0 ? tri_colors[tri[k]].xyz : background.xyz, k, rgb);
 #else
     /* background lanes gather a harmless fragment: triangle 0's first vertex, lit and then discarded */
     int material[LANES];
@@ -169,11 +188,12 @@ __kernel void shade_pixels(int n_pixels,
     vec3_lanes color = illuminate(load3(position), n, &s, lights, n_lights);
 #endif
     color = clamp3(color, 0, 1);
-    real r[LANES], g[LANES], bl[LANES];
+    real r[LANES], g[LANES], b[LANES];
     STORE_LANES(color.x, r);
     STORE_LANES(color.y, g);
-    STORE_LANES(color.z, bl);
-    for (int k = 0; k < count; ++k)
-        STORE(tri[k] >= 0 ? (float3)((float)r[k], (float)g[k], (float)bl[k]) : background.xyz, first + k);
+    STORE_LANES(color.z, b);
+    for (int k = 0; k < LANES; ++k)
+        put_rgb(tri[k] >= 0 ? (float3)((float)r[k], (float)g[k], (float)b[k]) : background.xyz, k, rgb);
 #endif
+    store_pixels(image, get_global_id(0), rgb);
 }
