@@ -8,7 +8,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterator, Optional, Sequence, Union
+from typing import Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
 import pyopencl as cl
@@ -158,8 +158,9 @@ class Renderer:
         n_tiles = self.tiles_x * self.tiles_y
         self._tile_counters = self._empty(4 * n_tiles)
         self._tile_offsets = self._empty(4 * (n_tiles + 1))
-        self._tile_list_capacity = 0
-        self._tile_lists = self._empty(4)
+        # a first guess, grown by the first frame that needs more
+        self._tile_list_capacity = 4 * (self.n_tris + n_tiles)
+        self._tile_lists = self._empty(4 * self._tile_list_capacity)
         n_pixels = self.width * self.height
         self._vis_tri, self._vis_b1, self._vis_b2 = (self._empty(4 * n_pixels) for _ in range(3))
         self._images: dict[tuple[str, int], cl.Buffer] = {}
@@ -253,8 +254,7 @@ class Renderer:
             raise UsageError("size: a Renderer draws one size; make a Renderer of scene.with_options(size=...)")
         variant = self.variant(dtype=dtype, method=method, model=model, **options)
         with _device_errors(self):
-            self._rasterize(variant, variant.raster_options())
-            return self._shade(variant)
+            return self._frame(variant, variant.raster_options(), lambda: self._shade(variant))
 
     def coverage_counts(self, **options: object) -> np.ndarray:
         """A debug output: (height, width) int32, how many screen triangles cover each pixel centre, before the
@@ -262,8 +262,7 @@ class Renderer:
         pixel it hides exactly once, and the triangles around a shared edge never both."""
         variant = self.variant(**options)
         with _device_errors(self):
-            self._rasterize(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"])
-            return self.triangle_ids()
+            return self._frame(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"], self.triangle_ids)
 
     def stage_times_ms(self) -> dict[str, float]:
         """The last frame's device time per stage (transform, setup, bin, raster, shade, readback) in ms, from
@@ -280,18 +279,46 @@ class Renderer:
         if self.device.profile:
             self._timeline.append((stage, event))
 
+    def _frame(self, variant: Variant, raster_options: list[str], read: Callable[[], np.ndarray]) -> np.ndarray:
+        """Enqueues a frame's stages and `read` (which reads back its result) without waiting on the device in
+        between: the clipped-triangle overflow and the tile lists are sized by their last frame's need, and
+        their counts come back with the result. A frame that outgrew either is drawn again, larger."""
+        while True:
+            overflow, tile_entries = np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.int32)
+            self._rasterize(variant, raster_options)
+            queue, n_tiles = self.device.queue, self.tiles_x * self.tiles_y
+            cl.enqueue_copy(queue, overflow, self._overflow_count, is_blocking=False)
+            cl.enqueue_copy(queue, tile_entries, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False)
+            result = read()   # blocking: the in-order queue has run everything before it
+            if overflow[0] <= self._overflow_capacity and tile_entries[0] <= self._tile_list_capacity:
+                return result
+            if tile_entries[0] == np.iinfo(np.int32).max:
+                raise DeviceError(f"{self.scene.name}: 2^31 tile entries or more overflow 32-bit indices; use a "
+                                  f"smaller image or mesh")
+            self._grow(int(overflow[0]), int(tile_entries[0]))
+
+    def _grow(self, overflow: int, tile_entries: int) -> None:
+        if overflow > self._overflow_capacity:
+            self._overflow_capacity = overflow * 2
+            self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize *
+                                            (self.n_tris + self._overflow_capacity))
+        if tile_entries > self._tile_list_capacity:
+            self._tile_list_capacity = int(tile_entries * 1.25) + 1024
+            self._tile_lists = self._empty(4 * self._tile_list_capacity)
+
     def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
         """Transform, setup, binning and rasterization: the visibility buffer of a frame."""
         self._timeline = []
         self._transform(variant)
-        n_raster = self._setup(variant)
-        self._bin(variant, n_raster)
+        self._setup(variant)
+        self._bin(variant)
         raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
         n_tiles = self.tiles_x * self.tiles_y
-        self._record("raster", raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
-               self._tile_offsets,
-               self._tile_lists, np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-               np.int32(n_tiles), self._vis_tri, self._vis_b1, self._vis_b2))
+        self._record("raster", raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,),
+                                      self._raster_tris, self._tile_offsets, self._tile_lists,
+                                      np.int32(self._tile_list_capacity), np.int32(self.width),
+                                      np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles),
+                                      self._vis_tri, self._vis_b1, self._vis_b2))
 
     def triangle_ids(self) -> np.ndarray:
         """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
@@ -307,52 +334,36 @@ class Renderer:
                                    self._vertex_mesh, self._xforms, self._materials, self._lights,
                                    np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors))
 
-    def _setup(self, variant: Variant) -> int:
-        """Runs setup until the clipped triangles' overflow fits; returns the number of raster triangles."""
+    def _setup(self, variant: Variant) -> None:
         kernel = self.device.kernel("setup.cl", "setup_triangles", variant.setup_options())
         queue = self.device.queue
         out = self.scene.output
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
-        while True:
-            cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
-            self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
-                                    self._clip, self._world, self._face_normals, self._xforms, self._materials,
-                                    self._lights, np.int32(self.n_lights), np.int32(out.width),
-                                    np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
-                                    self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
-                                    self._tri_normals, self._tri_colors))
-            overflow = np.zeros(1, dtype=np.int32)
-            cl.enqueue_copy(queue, overflow, self._overflow_count)
-            if overflow[0] <= self._overflow_capacity:
-                return self.n_tris + int(overflow[0])
-            self._overflow_capacity = int(overflow[0]) * 2
-            self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize *
-                                            (self.n_tris + self._overflow_capacity))
+        cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
+        self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
+                                     self._clip, self._world, self._face_normals, self._xforms, self._materials,
+                                     self._lights, np.int32(self.n_lights), np.int32(out.width),
+                                     np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
+                                     self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
+                                     self._tri_normals, self._tri_colors))
 
-    def _bin(self, variant: Variant, n_raster: int) -> None:
+    def _bin(self, variant: Variant) -> None:
+        """Counts per tile, offsets by a scan on the device, then the lists: no round trip to the host."""
         kernel = self.device.kernel("bin.cl", "bin_triangles", variant.raster_options())
+        scan = self.device.kernel("bin.cl", "scan_tile_counts", variant.raster_options())
         queue = self.device.queue
         n_tiles = self.tiles_x * self.tiles_y
         cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * n_tiles)
 
         def run(write_pass: int) -> None:
-            self._record("bin", kernel(queue, (_padded(n_raster),), (GROUP,), self._raster_tris, np.int32(n_raster),
-                                  np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x),
-                                  np.int32(write_pass), self._tile_counters, self._tile_lists))
+            self._record("bin", kernel(queue, (_padded(self.n_tris + self._overflow_capacity),), (GROUP,),
+                                       self._raster_tris, np.int32(self.n_tris), self._overflow_count,
+                                       np.int32(self._overflow_capacity), np.int32(self.width),
+                                       np.int32(self.height), np.int32(self.tiles_x), np.int32(write_pass),
+                                       self._tile_counters, self._tile_lists, np.int32(self._tile_list_capacity)))
 
         run(0)
-        counts = np.empty(n_tiles, dtype=np.int32)
-        cl.enqueue_copy(queue, counts, self._tile_counters)
-        offsets = np.zeros(n_tiles + 1, dtype=np.int64)
-        np.cumsum(counts, out=offsets[1:])
-        if offsets[-1] >= 2 ** 31:
-            raise DeviceError(f"{offsets[-1]} tile entries overflow 32-bit indices; use a smaller image or mesh")
-        offsets = offsets.astype(np.int32)
-        if offsets[-1] > self._tile_list_capacity:
-            self._tile_list_capacity = int(offsets[-1] * 1.25) + 1024
-            self._tile_lists = self._empty(4 * self._tile_list_capacity)
-        cl.enqueue_copy(queue, self._tile_offsets, offsets)
-        cl.enqueue_copy(queue, self._tile_counters, offsets[:-1])   # the counts become write cursors
+        self._record("bin", scan(queue, (1,), (1,), np.int32(n_tiles), self._tile_counters, self._tile_offsets))
         run(1)
 
     def _shade(self, variant: Variant) -> np.ndarray:

@@ -122,7 +122,7 @@ void draw_large(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 
 
 __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
                               __global const int *tile_offsets,   /* tile t's list is [offsets[t], offsets[t+1]) */
-                              __global const int *tile_lists,
+                              __global const int *tile_lists, int tile_list_capacity,
                               int width, int height, int tiles_x, int n_tiles,
                               __global int *vis_tri,              /* original triangle index, -1: background */
                               __global float *vis_b1,             /* barycentrics 1 and 2; 0 is 1 - both */
@@ -149,7 +149,9 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         }
     }
 
-    for (int k = tile_offsets[tile_index]; k < tile_offsets[tile_index + 1]; ++k) {
+    /* past the capacity the lists were not written: the host draws such a frame again */
+    int list_end = min(tile_offsets[tile_index + 1], tile_list_capacity);
+    for (int k = tile_offsets[tile_index]; k < list_end; ++k) {
         raster_tri_t rt = raster_tris[tile_lists[k]];
         edge_t e[3];
         triangle_edges(&rt, e);

@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 
 import clshade
-from clshade import Renderer, SceneError
-from clshade.scene import Camera, Light
-from tests.scenes import torus_scene
+from clshade import Renderer, SceneError, compare
+from clshade.meshes import make_mesh
+from clshade.reference import render_reference
+from clshade.scene import Camera, Light, Material
+from tests.scenes import THREE_LIGHTS, scene_of, torus_scene
 
 
 def test_update_moves_the_camera_and_changes_lights_without_rebuilding(device):
@@ -74,3 +76,26 @@ def test_a_frame_too_large_for_the_device_is_refused_before_allocating(device, m
     monkeypatch.setattr(type(device.device), "global_mem_size", property(lambda self: 2 ** 30), raising=False)
     with pytest.raises(clshade.DeviceError, match="MiB of device memory"):
         Renderer(scene, device=device)
+
+
+def test_frames_that_outgrow_the_clipped_and_binned_buffers_are_drawn_again_larger(device):
+    # A floor of strips reaching from behind the eye into the distance: the near plane cuts each into two pieces,
+    # more than the clipped-piece overflow starts with. Under it, 200 triangles over the whole frame: more tile
+    # entries than the first guess. The frame is sized by neither in advance, and still right the first time.
+    x = np.linspace(-3.0, 3.0, 3001)
+    floor_positions = np.concatenate([np.stack([x[:-1], np.full(3000, -1.0), np.full(3000, 5.0)], axis=1),
+                                      np.stack([x[:-1], np.full(3000, -1.0), np.full(3000, -5.0)], axis=1),
+                                      np.stack([x[1:], np.full(3000, -1.0), np.full(3000, -5.0)], axis=1)])
+    strips = np.arange(3000)
+    floor = make_mesh("floor", floor_positions, np.stack([strips, strips + 6000, strips + 3000], axis=1),
+                      material=Material(kd=(0.8, 0.7, 0.6)))
+    depths = np.linspace(-2.0, -0.5, 200)
+    big_positions = np.concatenate([[[-60.0, -40.0, z], [60.0, -40.0, z], [0.0, 60.0, z]] for z in depths])
+    walls = make_mesh("walls", big_positions, np.arange(600).reshape(200, 3), material=Material(kd=(0.3, 0.4, 0.9)))
+    scene = scene_of([walls, floor], THREE_LIGHTS, width=256, height=192)
+    renderer = Renderer(scene, device=device)
+    start = (renderer._overflow_capacity, renderer._tile_list_capacity)
+    first = renderer.render()
+    assert renderer._overflow_capacity > start[0] and renderer._tile_list_capacity > start[1]
+    np.testing.assert_array_equal(first, renderer.render())
+    assert compare(first, render_reference(scene)).ssim >= 0.999
