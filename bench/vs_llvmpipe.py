@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -29,12 +30,44 @@ from clshade.timing import frame_times_ms, machine_description
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
 
 
+class PeerUnavailable(RuntimeError):
+    """EGL, moderngl or llvmpipe is missing: the message says which."""
+
+
 def run_peer(scene_arg: str, size: str, methods: str, frames: int, out: Path) -> dict:
     done = subprocess.run([sys.executable, str(PEER), scene_arg, "--size", size, "--methods", methods,
                            "--frames", str(frames), "--out", str(out)], capture_output=True, text=True)
     if done.returncode != 0:
         return {"unavailable": f"the peer process failed: {done.stderr.strip().splitlines()[-1:]}"}
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def compare_with_peer(scene_path: Optional[Path], size: Optional[str] = None, frames: int = 10,
+                      device: Optional[str] = None, methods: str = "flat,gouraud,phong") -> dict:
+    """Both renderers on one scene, one after the other: {"scene", "triangles", "size", "machine", "peer",
+    "rows": [{"method", "clshade_ms", "llvmpipe_ms", "ratio", "ssim"}]}; raises PeerUnavailable with the reason
+    where EGL or llvmpipe is missing."""
+    scene = clshade.load_scene(scene_path) if scene_path else clshade.default_scene()
+    if size:
+        scene = scene.with_options(size=parse_size(size))
+    out = scene.output
+    size = f"{out.width}x{out.height}"
+    with tempfile.TemporaryDirectory() as folder:
+        peer = run_peer(str(scene_path.resolve()) if scene_path else "builtin", size, methods, frames, Path(folder))
+        if "unavailable" in peer:
+            raise PeerUnavailable(peer["unavailable"])
+        peer_images = {method: np.load(Path(folder) / f"{method}.npy") for method in peer["times"]}
+    renderer = clshade.Renderer(scene, device=device)
+    rows = []
+    for method in methods.split(","):
+        ours_ms = statistics.median(frame_times_ms(renderer, frames, method=method))
+        theirs_ms = statistics.median(peer["times"][method])
+        ssim = clshade.compare(renderer.render(method=method, dtype=np.uint8), peer_images[method]).ssim
+        rows.append({"method": method, "clshade_ms": ours_ms, "llvmpipe_ms": theirs_ms,
+                     "ratio": ours_ms / theirs_ms, "ssim": ssim})
+    return {"scene": str(scene_path or "built-in"), "triangles": sum(len(m.faces) for m in scene.meshes),
+            "lights": len(scene.lights), "size": size, "machine": machine_description(renderer.device.info.label),
+            "device": renderer.device.info.label, "peer": peer["renderer"], "rows": rows}
 
 
 def main() -> int:
@@ -45,30 +78,18 @@ def main() -> int:
     parser.add_argument("--device")
     parser.add_argument("--methods", default="flat,gouraud,phong")
     args = parser.parse_args()
-
-    scene = clshade.load_scene(args.scene) if args.scene else clshade.default_scene()
-    if args.size:
-        scene = scene.with_options(size=parse_size(args.size))
-    out = scene.output
-    size = f"{out.width}x{out.height}"
-    with tempfile.TemporaryDirectory() as folder:
-        peer = run_peer(str(args.scene.resolve()) if args.scene else "builtin", size, args.methods, args.frames,
-                        Path(folder))
-        if "unavailable" in peer:
-            print(f"vs_llvmpipe: the OpenGL peer is unavailable: {peer['unavailable']}", file=sys.stderr)
-            return 2
-        peer_images = {method: np.load(Path(folder) / f"{method}.npy") for method in peer["times"]}
-    renderer = clshade.Renderer(scene, device=args.device)
-    print(f"scene: {args.scene or 'built-in'}, {size}, {sum(len(m.faces) for m in scene.meshes)} triangles, "
-          f"{len(scene.lights)} lights")
-    print(f"machine: {machine_description(renderer.device.info.label)}")
-    print(f"peer:    {peer['renderer']}")
+    try:
+        result = compare_with_peer(args.scene, args.size, args.frames, args.device, args.methods)
+    except PeerUnavailable as reason:
+        print(f"vs_llvmpipe: the OpenGL peer is unavailable: {reason}", file=sys.stderr)
+        return 2
+    print(f"scene: {result['scene']}, {result['size']}, {result['triangles']} triangles, {result['lights']} lights")
+    print(f"machine: {result['machine']}")
+    print(f"peer:    {result['peer']}")
     print(f"{'method':>8} {'clshade ms':>11} {'llvmpipe ms':>12} {'ratio':>6} {'SSIM':>8}")
-    for method in args.methods.split(","):
-        ours_ms = statistics.median(frame_times_ms(renderer, args.frames, method=method))
-        theirs_ms = statistics.median(peer["times"][method])
-        ssim = clshade.compare(renderer.render(method=method, dtype=np.uint8), peer_images[method]).ssim
-        print(f"{method:>8} {ours_ms:>11.1f} {theirs_ms:>12.1f} {ours_ms / theirs_ms:>6.2f} {ssim:>8.4f}")
+    for row in result["rows"]:
+        print(f"{row['method']:>8} {row['clshade_ms']:>11.1f} {row['llvmpipe_ms']:>12.1f} {row['ratio']:>6.2f} "
+              f"{row['ssim']:>8.4f}")
     return 0
 
 

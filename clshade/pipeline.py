@@ -335,36 +335,34 @@ class Renderer:
                                    np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors))
 
     def _setup(self, variant: Variant) -> None:
+        """Triangle setup, which also counts each screen triangle in the tiles it may cover."""
         kernel = self.device.kernel("setup.cl", "setup_triangles", variant.setup_options())
         queue = self.device.queue
         out = self.scene.output
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
         cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
+        cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * self.tiles_x * self.tiles_y)
         self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
                                      self._clip, self._world, self._face_normals, self._xforms, self._materials,
                                      self._lights, np.int32(self.n_lights), np.int32(out.width),
-                                     np.int32(out.height), self._origin, np.float32(guard_x), np.float32(guard_y),
-                                     self._raster_tris, self._overflow_count, np.int32(self._overflow_capacity),
-                                     self._tri_normals, self._tri_colors))
+                                     np.int32(out.height), self._origin, np.int32(self.width),
+                                     np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x),
+                                     np.float32(guard_y), self._raster_tris, self._overflow_count,
+                                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals,
+                                     self._tri_colors))
 
     def _bin(self, variant: Variant) -> None:
-        """Counts per tile, offsets by a scan on the device, then the lists: no round trip to the host."""
+        """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""
         kernel = self.device.kernel("bin.cl", "bin_triangles", variant.raster_options())
         scan = self.device.kernel("bin.cl", "scan_tile_counts", variant.raster_options())
         queue = self.device.queue
         n_tiles = self.tiles_x * self.tiles_y
-        cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * n_tiles)
-
-        def run(write_pass: int) -> None:
-            self._record("bin", kernel(queue, (_padded(self.n_tris + self._overflow_capacity),), (GROUP,),
-                                       self._raster_tris, np.int32(self.n_tris), self._overflow_count,
-                                       np.int32(self._overflow_capacity), np.int32(self.width),
-                                       np.int32(self.height), np.int32(self.tiles_x), np.int32(write_pass),
-                                       self._tile_counters, self._tile_lists, np.int32(self._tile_list_capacity)))
-
-        run(0)
         self._record("bin", scan(queue, (1,), (1,), np.int32(n_tiles), self._tile_counters, self._tile_offsets))
-        run(1)
+        self._record("bin", kernel(queue, (_padded(self.n_tris + self._overflow_capacity),), (GROUP,),
+                                   self._raster_tris, np.int32(self.n_tris), self._overflow_count,
+                                   np.int32(self._overflow_capacity), np.int32(self.width), np.int32(self.height),
+                                   np.int32(self.tiles_x), self._tile_counters, self._tile_lists,
+                                   np.int32(self._tile_list_capacity)))
 
     def _shade(self, variant: Variant) -> np.ndarray:
         kernel = self.device.kernel("shade.cl", "shade_pixels", variant.shade_options())

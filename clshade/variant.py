@@ -91,10 +91,14 @@ class Variant:
             options += ["-DMETHOD_FLAT"] + self._lighting()
         if self.cull == "back":
             options.append("-DCULL_BACK")
-        return options
+        return options + self._tiles()
+
+    @staticmethod
+    def _tiles() -> list[str]:
+        return [f"-DTILE_W={TILE_W}", f"-DTILE_H={TILE_H}"]
 
     def raster_options(self) -> list[str]:
-        return self._common() + [f"-DTILE_W={TILE_W}", f"-DTILE_H={TILE_H}"]
+        return self._common() + self._tiles()
 
     @property
     def shade_lanes(self) -> int:

@@ -50,30 +50,30 @@ int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
     return 1;
 }
 
-/* The triangle's clipped polygon; count < 3 when nothing is left. */
-clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guard_y)
+/* The triangle's clipped polygon, written to *poly (not returned: the struct's copy would cost the common,
+ * unclipped case more than its setup); count < 3 when nothing is left. */
+void clip_triangle(const float4 c[3], float guard_x, float guard_y, clip_polygon_t *poly)
 {
-    clip_polygon_t poly;
-    poly.count = 3;
+    poly->count = 3;
     for (int k = 0; k < 3; ++k) {
-        poly.pos[k] = c[k];
-        poly.bary[k] = (float4)((float)(k == 0), (float)(k == 1), (float)(k == 2), 0.0f);
+        poly->pos[k] = c[k];
+        poly->bary[k] = (float4)((float)(k == 0), (float)(k == 1), (float)(k == 2), 0.0f);
     }
     if (triangle_inside_all(c, guard_x, guard_y))
-        return poly;        /* the common case: nothing to clip */
-    for (int plane = 0; plane < CLIP_PLANES && poly.count >= 3; ++plane) {
+        return;             /* the common case: nothing to clip */
+    for (int plane = 0; plane < CLIP_PLANES && poly->count >= 3; ++plane) {
         clip_polygon_t out;
         out.count = 0;
-        for (int k = 0; k < poly.count; ++k) {
-            int next = k + 1 == poly.count ? 0 : k + 1;
-            float d_a = plane_distance(poly.pos[k], plane, guard_x, guard_y);
-            float d_b = plane_distance(poly.pos[next], plane, guard_x, guard_y);
+        for (int k = 0; k < poly->count; ++k) {
+            int next = k + 1 == poly->count ? 0 : k + 1;
+            float d_a = plane_distance(poly->pos[k], plane, guard_x, guard_y);
+            float d_b = plane_distance(poly->pos[next], plane, guard_x, guard_y);
             int in_a = d_a >= 0.0f, in_b = d_b >= 0.0f;
             /* each plane adds at most one vertex to a convex polygon; the bound also holds should rounding
              * make a sliver's distances change sign more often */
             if (in_a && out.count < CLIP_MAX_VERTICES) {
-                out.pos[out.count] = poly.pos[k];
-                out.bary[out.count] = poly.bary[k];
+                out.pos[out.count] = poly->pos[k];
+                out.bary[out.count] = poly->bary[k];
                 out.count++;
             }
             if (in_a != in_b && out.count < CLIP_MAX_VERTICES) {
@@ -82,15 +82,14 @@ clip_polygon_t clip_triangle(const float4 c[3], float guard_x, float guard_y)
                 int in = in_a ? k : next, out_v = in_a ? next : k;
                 float d_in = in_a ? d_a : d_b, d_out = in_a ? d_b : d_a;
                 float t = d_in / (d_in - d_out);
-                float4 p = poly.pos[in] + t * (poly.pos[out_v] - poly.pos[in]);
+                float4 p = poly->pos[in] + t * (poly->pos[out_v] - poly->pos[in]);
                 out.pos[out.count] = snap_to_plane(p, plane, guard_x, guard_y);
-                out.bary[out.count] = poly.bary[in] + t * (poly.bary[out_v] - poly.bary[in]);
+                out.bary[out.count] = poly->bary[in] + t * (poly->bary[out_v] - poly->bary[in]);
                 out.count++;
             }
         }
-        poly = out;
+        *poly = out;
     }
-    return poly;
 }
 
 #endif

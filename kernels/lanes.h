@@ -29,7 +29,13 @@ typedef WITH_LANES(long) mask_lanes;     /* a double comparison's result */
 typedef WITH_LANES(float) real_lanes;
 typedef WITH_LANES(int) mask_lanes;
 #endif
-#define ANY(mask) any(mask)
+/* PoCL's any() tests lane after lane, a branch each; an OR of halves ends in one test */
+#define OR_HALVES(mask) ((mask).lo | (mask).hi)
+#if LANES == 8
+#define ANY(mask) (OR_HALVES(OR_HALVES(OR_HALVES(mask))) < 0)
+#else
+#define ANY(mask) (OR_HALVES(OR_HALVES(mask)) < 0)
+#endif
 #define SELECT(a, b, mask) select(a, b, mask)
 /* lanes from and to an array of LANES reals, one element per lane */
 #define LOAD_LANES(array) WITH_LANES(vload)(0, array)

@@ -17,6 +17,14 @@ typedef int8 chunk_int;
 typedef float8 chunk_float;
 #define LANE_INDEX ((chunk_int)(0, 1, 2, 3, 4, 5, 6, 7))
 
+/* Is any lane of the mask set? PoCL's any() tests lane after lane, a branch each; an OR of halves is one test. */
+int any_lane(chunk_int mask)
+{
+    int4 quarter = mask.lo | mask.hi;
+    int2 eighth = quarter.lo | quarter.hi;
+    return (eighth.x | eighth.y) < 0;
+}
+
 /* A triangle whose bounding box is below 2^14 grid units (64 px) each way is small: over the rows of its box
  * and any column of a tile its edge functions stay below 2^30 in magnitude, so they are exact in int lanes. */
 #define SMALL_EXTENT (1 << 14)
@@ -50,7 +58,7 @@ void draw_chunk(tile_t *tile, int r, int c, const raster_tri_t *rt, float3 z_ove
     chunk_float best_z = vload8(0, &tile->z[r][c]);
     chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
     chunk_int win = covered & NEARER(z, rt->tri, rt->piece, best_z, best_tri, best_piece);
-    if (!any(win))
+    if (!any_lane(win))
         return;
     /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w */
     chunk_float q0 = e0 * rt->inv_w.x, q1 = e1 * rt->inv_w.y, q2 = e2 * rt->inv_w.z;
@@ -78,7 +86,7 @@ void draw_small(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = (e0 + (int)e[0].bias >= 0) & (e1 + (int)e[1].bias >= 0) &
                                 (e2 + (int)e[2].bias >= 0);
-            if (any(covered))
+            if (any_lane(covered))
                 draw_chunk(tile, row - y_first, c, rt, z_over_area, convert_float8(e0), convert_float8(e1),
                            convert_float8(e2), covered);
             e0 += (int)(256 * e[0].dx);

@@ -1,8 +1,10 @@
 /* Stage 2, triangle setup: per triangle, its world face normal, the flat colour (flat shading), culling,
- * clipping, and the fixed-point screen triangles the raster stage bins and scans.
- * Build options: METHOD_FLAT, CULL_BACK, plus lighting.h's. */
+ * clipping, and the fixed-point screen triangles the raster stage scans, each counted in the tiles it may
+ * cover (the first half of binning, done here while the triangle is at hand).
+ * Build options: METHOD_FLAT, CULL_BACK, TILE_W, TILE_H, plus lighting.h's. */
 #include "lighting.h"
 #include "clip.h"
+#include "bin.h"
 
 #define SUBPIXEL 256.0f   /* the contract allows snapping to a grid no coarser than 1/256 pixel */
 
@@ -64,9 +66,11 @@ __kernel void setup_triangles(int n_tris,
                               __global const material_t *materials,
                               __global const light_t *lights, int n_lights,
                               int image_width, int image_height, int2 origin,
+                              int width, int height, int tiles_x,    /* the drawn region and its tiles */
                               float guard_x, float guard_y,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
                               __global volatile int *overflow_count, int overflow_capacity,
+                              __global volatile int *tile_counters,  /* triangles per tile */
                               __global float4 *tri_normal_out,       /* unit world face normal */
                               __global float4 *tri_color_out)        /* flat shading's colour */
 {
@@ -96,7 +100,8 @@ __kernel void setup_triangles(int n_tris,
     float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
     if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
         return;             /* wholly beyond the far plane */
-    clip_polygon_t poly = clip_triangle(c, guard_x, guard_y);
+    clip_polygon_t poly;
+    clip_triangle(c, guard_x, guard_y, &poly);
     if (poly.count < 3)
         return;
     screen_polygon_t screen;
@@ -121,13 +126,18 @@ __kernel void setup_triangles(int n_tris,
          * polygon's) would cover pixels twice */
         if (piece == 0 || (piece > 0) != (area2 > 0))
             continue;
+        raster_tri_t rt = make_raster_tri(&poly, &screen, k, k + 1, t);
+        int4 pixels = covered_pixel_range(&rt, width, height);
+        if (pixels.x > pixels.z || pixels.y > pixels.w)
+            continue;       /* no pixel centre of the region in its bounding box: nothing to bin or scan */
         if (slot < 0) {
             int extra = atomic_inc(overflow_count);
             if (extra >= overflow_capacity)
                 continue;   /* the host sees the count pass the capacity, grows the area and redoes the frame */
             slot = n_tris + extra;
         }
-        raster_tris[slot] = make_raster_tri(&poly, &screen, k, k + 1, t);
+        raster_tris[slot] = rt;
+        bin_triangle(&rt, slot, width, height, tiles_x, 0, tile_counters, 0, 0);
         slot = -1;
     }
 }

@@ -1,0 +1,57 @@
+/* Binning: the TILE_W x TILE_H tiles of the drawn region that a screen triangle may cover. Triangle setup counts
+ * them per tile as it makes each screen triangle, a scan turns the counts into offsets, and the bin stage
+ * writes the lists. The order inside a tile's list depends on scheduling; the raster stage's (depth, triangle
+ * index) rule makes the image independent of it. */
+#ifndef CLSHADE_BIN_H
+#define CLSHADE_BIN_H
+
+#include "raster_tri.h"
+
+/* Can the tile's pixel centres [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
+ * E is largest; E is linear, so if it is negative there it is negative on the whole tile. */
+int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
+{
+    long px = -e->dy > 0 ? x1 : x0;
+    long py = e->dx > 0 ? y1 : y0;
+    return edge_value(e, px, py) + e->bias >= 0;
+}
+
+/* The pixels whose centres the bounding box holds (centre 256 i + 128 within [min, max]): empty when
+ * first > last, and then the triangle covers no pixel of the region. */
+int4 covered_pixel_range(const raster_tri_t *rt, int width, int height)
+{
+    int xmin = min(min(rt->x.x, rt->x.y), rt->x.z), xmax = max(max(rt->x.x, rt->x.y), rt->x.z);
+    int ymin = min(min(rt->y.x, rt->y.y), rt->y.z), ymax = max(max(rt->y.x, rt->y.y), rt->y.z);
+    return (int4)(first_center(xmin), first_center(ymin), last_center(xmax, width), last_center(ymax, height));
+}
+
+/* Counts the screen triangle in each tile it may cover (write_lists = 0), or lists its slot there (1): the
+ * count's tile_counters are the tiles' sizes, the write's their next free entries. */
+void bin_triangle(const raster_tri_t *rt, int slot, int width, int height, int tiles_x, int write_lists,
+                  __global volatile int *tile_counters, __global int *tile_lists, int tile_list_capacity)
+{
+    int4 pixels = covered_pixel_range(rt, width, height);
+    if (pixels.x > pixels.z || pixels.y > pixels.w)
+        return;
+    edge_t e[3];
+    triangle_edges(rt, e);
+    for (int ty = pixels.y / TILE_H; ty <= pixels.w / TILE_H; ++ty) {
+        for (int tx = pixels.x / TILE_W; tx <= pixels.z / TILE_W; ++tx) {
+            long x0 = PIXEL_CENTER(tx * TILE_W), x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);
+            long y0 = PIXEL_CENTER(ty * TILE_H), y1 = PIXEL_CENTER(ty * TILE_H + TILE_H - 1);
+            if (!(tile_touches_edge(&e[0], x0, y0, x1, y1) && tile_touches_edge(&e[1], x0, y0, x1, y1) &&
+                  tile_touches_edge(&e[2], x0, y0, x1, y1)))
+                continue;
+            int tile = ty * tiles_x + tx;
+            if (write_lists) {
+                int entry = atomic_inc(&tile_counters[tile]);
+                if (entry < tile_list_capacity)   /* past it, the host draws the frame again with more */
+                    tile_lists[entry] = slot;
+            } else {
+                atomic_inc(&tile_counters[tile]);
+            }
+        }
+    }
+}
+
+#endif
