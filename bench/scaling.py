@@ -39,7 +39,7 @@ width = {width}
 height = {height}
 background = [0.05, 0.05, 0.08]
 [camera]
-eye = [0.0, 0.4, 2.6]
+eye = {eye}
 target = [0.0, 0.0, 0.0]
 fov_y = 50
 [shading]
@@ -73,9 +73,9 @@ def sphere_file(folder: Path, triangles: int) -> Path:
     return path
 
 
-def scene_file(folder: Path, mesh: Path, width: int, height: int) -> Path:
+def scene_file(folder: Path, mesh: Path, width: int, height: int, eye=(0.0, 0.4, 2.6)) -> Path:
     path = folder / f"{mesh.stem}-{width}x{height}.toml"
-    path.write_text(SCENE.format(width=width, height=height, mesh=mesh.name))
+    path.write_text(SCENE.format(width=width, height=height, mesh=mesh.name, eye=list(eye)))
     return path
 
 

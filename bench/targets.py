@@ -22,36 +22,8 @@ import clshade
 from clshade.device import list_devices
 from clshade.procedural import uv_sphere
 from clshade.timing import machine_description
+from scaling import scene_file
 from vs_llvmpipe import PeerUnavailable, compare_with_peer
-
-SCENE = """
-[output]
-width = 1920
-height = 1080
-background = [0.05, 0.05, 0.08]
-[camera]
-eye = [0.0, 0.3, 2.25]
-target = [0.0, 0.0, 0.0]
-fov_y = 50
-[[mesh]]
-path = "{mesh}"
-[mesh.material]
-kd = [0.7, 0.4, 0.3]
-ks = [0.5, 0.5, 0.5]
-shininess = 40
-[[light]]
-type = "ambient"
-color = [0.1, 0.1, 0.1]
-[[light]]
-type = "point"
-position = [2.0, 3.0, 3.0]
-attenuation = [1.0, 0.05, 0.01]
-[[light]]
-type = "directional"
-direction = [-1.0, 0.5, 0.5]
-color = [0.3, 0.3, 0.5]
-"""
-
 
 def target_scenes(folder: Path) -> list[tuple[str, Path]]:
     """(label, scene file): the ~70k-triangle sphere filling most of the frame, and it subdivided to ~1M."""
@@ -62,9 +34,8 @@ def target_scenes(folder: Path) -> list[tuple[str, Path]]:
                         (f"{len(fine.faces) / 1e6:.1f}M triangles (subdivided)", fine)):
         mesh_path = folder / f"sphere-{len(mesh.faces)}.ply"
         mesh.export(mesh_path)
-        scene_path = folder / f"sphere-{len(mesh.faces)}.toml"
-        scene_path.write_text(SCENE.format(mesh=mesh_path.name))
-        scenes.append((label, scene_path))
+        # closer than scaling.py's camera: the sphere fills most of the frame's height
+        scenes.append((label, scene_file(folder, mesh_path, 1920, 1080, eye=(0.0, 0.3, 2.25))))
     return scenes
 
 

@@ -75,10 +75,14 @@ surface_lanes lane_surfaces(const int material[LANES], __global const material_t
     return s;
 }
 
-/* A vertex's normal, or where it has none (w = 0) the face normal of the triangle being drawn. */
-real3 vertex_normal(float4 n, float4 face_n)
+/* Each lane's face normal, gathered only where some lane needs it (a vertex or an interpolated normal without
+ * a direction); background lanes take triangle 0's. */
+vec3_lanes lane_face_normals(const int tri[LANES], __global const float4 *tri_normals)
 {
-    return to_real3(n.w > 0.0f ? n.xyz : face_n.xyz);
+    lane_vec3 face_normal;
+    for (int k = 0; k < LANES; ++k)
+        put3(to_real3(tri_normals[max(tri[k], 0)].xyz), k, face_normal);
+    return load3(face_normal);
 }
 #endif
 
@@ -120,12 +124,12 @@ __kernel void shade_pixels(int n_pixels,
 #else
     /* background lanes gather a harmless fragment: triangle 0's first vertex, lit and then discarded */
     int material[LANES];
-    real weight[3][LANES];
 #ifdef METHOD_GOURAUD
+    real weight[3][LANES];
     lane_vec3 color_sum;
     int unlit_vertices = 0;   /* some vertex has no colour (no normal): lit here with the face normal */
 #else
-    lane_vec3 position, normal, face_normal;
+    lane_vec3 position, normal;
 #endif
     for (int k = 0; k < LANES; ++k) {
         int t = max(tri[k], 0);
@@ -133,30 +137,32 @@ __kernel void shade_pixels(int n_pixels,
         real b1 = tri[k] >= 0 ? vis_b1[first + k] : 0, b2 = tri[k] >= 0 ? vis_b2[first + k] : 0;
         real3 b = (real3)((real)1 - b1 - b2, b1, b2);
         material[k] = f.w;
+#ifdef METHOD_GOURAUD
         weight[0][k] = b.x;
         weight[1][k] = b.y;
         weight[2][k] = b.z;
-#ifdef METHOD_GOURAUD
         float4 c0 = vertex_colors[f.x], c1 = vertex_colors[f.y], c2 = vertex_colors[f.z];
         /* w = 0: no colour (0 here), the vertex is lit below */
         put3(b.x * to_real3(c0.xyz) + b.y * to_real3(c1.xyz) + b.z * to_real3(c2.xyz), k, color_sum);
         unlit_vertices |= c0.w == 0.0f || c1.w == 0.0f || c2.w == 0.0f;
 #else
-        float4 face_n = tri_normals[t];
-        put3(to_real3(face_n.xyz), k, face_normal);
         put3(b.x * to_real3(world[f.x].xyz) + b.y * to_real3(world[f.y].xyz) + b.z * to_real3(world[f.z].xyz),
              k, position);
-        put3(b.x * vertex_normal(normals[f.x], face_n) + b.y * vertex_normal(normals[f.y], face_n) +
-             b.z * vertex_normal(normals[f.z], face_n), k, normal);
+        float4 n0 = normals[f.x], n1 = normals[f.y], n2 = normals[f.z];
+        if (n0.w == 0.0f || n1.w == 0.0f || n2.w == 0.0f) {
+            /* a vertex without a normal (w = 0) takes the face normal of the triangle being drawn */
+            float4 face_n = tri_normals[t];
+            n0 = n0.w > 0.0f ? n0 : face_n;
+            n1 = n1.w > 0.0f ? n1 : face_n;
+            n2 = n2.w > 0.0f ? n2 : face_n;
+        }
+        put3(b.x * to_real3(n0.xyz) + b.y * to_real3(n1.xyz) + b.z * to_real3(n2.xyz), k, normal);
 #endif
     }
 #ifdef METHOD_GOURAUD
     vec3_lanes color = load3(color_sum);
     if (unlit_vertices) {
-        lane_vec3 face_normal;
-        for (int k = 0; k < LANES; ++k)
-            put3(to_real3(tri_normals[max(tri[k], 0)].xyz), k, face_normal);
-        vec3_lanes face_n = load3(face_normal);
+        vec3_lanes face_n = lane_face_normals(tri, tri_normals);
         surface_lanes s = lane_surfaces(material, materials);
         for (int v = 0; v < 3; ++v) {
             lane_vec3 vertex_position;
@@ -176,7 +182,6 @@ __kernel void shade_pixels(int n_pixels,
     }
 #else
     surface_lanes s = lane_surfaces(material, materials);
-    vec3_lanes face_n = load3(face_normal);
     vec3_lanes n = load3(normal);
     real_lanes n_len = length3(n);
     /* opposite vertex normals can interpolate to zero length: fall back to the face normal */
@@ -184,7 +189,8 @@ __kernel void shade_pixels(int n_pixels,
 #ifdef RENORMALIZE
     n = div3(n, n_len);
 #endif
-    n = select3(n, face_n, no_direction);
+    if (ANY(no_direction))
+        n = select3(n, lane_face_normals(tri, tri_normals), no_direction);
     vec3_lanes color = illuminate(load3(position), n, &s, lights, n_lights);
 #endif
     color = clamp3(color, 0, 1);
