@@ -58,9 +58,9 @@ void draw_chunk(tile_t *tile, int r, int c, const raster_tri_t *rt, float3 z_ove
     chunk_float best_z = vload8(0, &tile->z[r][c]);
     chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
     chunk_int win = covered & NEARER(z, rt->tri, rt->piece, best_z, best_tri, best_piece);
-    if (!any_lane(win))
-        return;
-    /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w */
+    /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w. Computed for
+     * every lane and kept where it wins: skipping chunks where no lane wins mispredicts often enough to cost
+     * more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
     chunk_float q0 = e0 * rt->inv_w.x, q1 = e1 * rt->inv_w.y, q2 = e2 * rt->inv_w.z;
     chunk_float q_sum = q0 + q1 + q2;
     chunk_float b1 = (q0 * rt->bary[0].y + q1 * rt->bary[1].y + q2 * rt->bary[2].y) / q_sum;
