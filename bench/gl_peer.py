@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from clshade.scene import Mesh, Scene
+from clshade.timing import warm_up
 from clshade.transforms import look_at_rotation, perspective, translation
 
 
@@ -206,7 +207,7 @@ def main() -> int:
         return 0
     times = {}
     for method in args.methods.split(","):
-        image = peer.render(method)   # warm-up: shader compilation and buffer uploads
+        warm_up(lambda: peer.render(method))   # as clshade's: shader compilation, buffer uploads, settling
         times[method] = []
         for _ in range(args.frames):
             start = time.perf_counter()

@@ -32,7 +32,7 @@ from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import render_reference
 from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
-from clshade.timing import machine_description, median_frame_ms
+from clshade.timing import machine_description, median_frame_ms, warm_up
 from exact_sphere import exact_sphere
 
 matplotlib.use("Agg")
@@ -120,8 +120,9 @@ def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict],
     reference = render_reference(case.scene, method="phong", renormalize=True)     # once: it is slow
     exact = exact_sphere(case.scene, *case.sphere) if case.sphere else None
     rows, images = [], {"reference": reference}
+    warm_up(lambda: renderer.render(dtype=np.uint8))     # once per scene; then each variant's first frame
     for v in variants(renderer.device.info.has_fp64):
-        ms = median_frame_ms(renderer, frames, **v)      # warm-up frame (builds the kernels), then the median
+        ms = median_frame_ms(renderer, frames, 0.0, **v)  # a frame that builds the kernels, then the median
         image = renderer.render(dtype=np.float32, **v)
         c = clshade.compare(image, reference)
         rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": ms, "ssim": c.ssim,

@@ -24,7 +24,7 @@ from clshade.errors import UsageError
 from clshade.pipeline import Renderer
 from clshade.reference import render_reference
 from clshade.scene import KERNELS, MATHS, METHODS, Scene
-from clshade.timing import median_frame_ms
+from clshade.timing import median_frame_ms, warm_up
 
 PROBE_SIDE = 128       # the probe crop's side in pixels (at most the image's)
 TIMED_FRAMES = 3       # full-size frames timed per variant that meets the target, after one warm-up
@@ -110,8 +110,9 @@ def choose_variant(scene: Scene, min_ssim: float, *, device: Union[None, str, Co
         best = max(scores, key=lambda score: score[1])
         return Choice(min_ssim, Measurement(*best), tuple(Measurement(*s) for s in scores), crop)
     full = Renderer(scene, device=compute)
-    measured = [Measurement(options, ssim, median_frame_ms(full, TIMED_FRAMES, **options) if ssim >= min_ssim
-                            else None) for options, ssim in scores]
+    warm_up(lambda: full.render(dtype=np.uint8))   # once: then each variant's first frame only builds it
+    measured = [Measurement(options, ssim, median_frame_ms(full, TIMED_FRAMES, 0.0, **options)
+                            if ssim >= min_ssim else None) for options, ssim in scores]
     chosen = min((m for m in measured if m.ms is not None), key=lambda m: m.ms)
     return Choice(min_ssim, chosen, tuple(measured), crop)
 

@@ -7,15 +7,31 @@ import platform
 import statistics
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from clshade.pipeline import Renderer
 
 
-def frame_times_ms(renderer: Renderer, frames: int = 10, **options: object) -> list[float]:
-    """Wall times in ms of `frames` frames drawn with `options`, after one untimed warm-up frame."""
-    renderer.render(dtype=np.uint8, **options)
+WARM_UP_S = 0.5
+
+
+def warm_up(draw: Callable[[], object], seconds: float = WARM_UP_S) -> None:
+    """Untimed frames, at least one (it builds the kernels) and for at least `seconds`: with one warm-up frame
+    only, the first ~20 timed frames of a process ran about 2 ms slower than the rest at 640x480 (the runtime's
+    threads and the caches settling). The OpenGL peer warms up the same way."""
+    start = time.perf_counter()
+    draw()
+    while time.perf_counter() - start < seconds:
+        draw()
+
+
+def frame_times_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM_UP_S,
+                   **options: object) -> list[float]:
+    """Wall times in ms of `frames` frames drawn with `options`, after warm_up(..., warm_up_s): 0 for one
+    frame where the process has warmed up already."""
+    warm_up(lambda: renderer.render(dtype=np.uint8, **options), warm_up_s)
     times = []
     for _ in range(frames):
         start = time.perf_counter()
@@ -24,8 +40,8 @@ def frame_times_ms(renderer: Renderer, frames: int = 10, **options: object) -> l
     return times
 
 
-def median_frame_ms(renderer: Renderer, frames: int = 10, **options: object) -> float:
-    return statistics.median(frame_times_ms(renderer, frames, **options))
+def median_frame_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM_UP_S, **options: object) -> float:
+    return statistics.median(frame_times_ms(renderer, frames, warm_up_s, **options))
 
 
 def machine_description(device_label: str) -> str:
