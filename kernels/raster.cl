@@ -3,13 +3,13 @@
  * One work-item per tile, its depths in private memory: tiles run in parallel and none writes another's
  * pixels. A triangle is walked only over the tile rows and columns its bounding box spans, eight pixels of a
  * row at a time in vector lanes, so that a CPU compiler maps them to SIMD instructions.
- * Build options: TILE_W (a multiple of 8), TILE_H; COVERAGE_COUNT: a debug output instead, how many screen triangles
- * cover each pixel centre (no depth test), written to vis_tri, so that watertightness can be tested directly. */
+ * Build options: TILE_W (a multiple of 8), TILE_H; COVERAGE_COUNT: a debug output instead, how many screen
+ * triangles cover each pixel centre (no depth test), written to vis_tri, so that watertightness can be tested
+ * directly. */
 #include "raster_tri.h"
 
 /* A tile row is walked in chunks of 8 lanes: 16-wide vectors in function arguments break PyPI's PoCL 3.0. */
 #define CHUNK 8
-#define CHUNKS (TILE_W / CHUNK)
 #if TILE_W % CHUNK != 0
 #error "TILE_W must be a multiple of 8"
 #endif

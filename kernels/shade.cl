@@ -12,7 +12,7 @@
 #ifdef OUTPUT_UCHAR
 typedef WITH_LANES(uchar) channel_lanes;
 /* the PNG's 8-bit value: value * 255 rounded to nearest (even on ties), saturated; rint() rather than a
- * convert_*_sat_rte(), which PoCL emulates in a dozen instructions */
+ * convert_*_sat_rte(), which PoCL emulates in about 25 instructions */
 #define CHANNEL_LANES(v) \
     WITH_LANES(convert_uchar)(WITH_LANES(convert_int)(clamp(rint((v) * 255.0f), 0.0f, 255.0f)))
 #else
