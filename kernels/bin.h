@@ -33,14 +33,22 @@ void bin_triangle(const raster_tri_t *rt, int slot, int width, int height, int t
     int4 pixels = covered_pixel_range(rt, width, height);
     if (pixels.x > pixels.z || pixels.y > pixels.w)
         return;
+    int tx_first = pixels.x / TILE_W, tx_last = pixels.z / TILE_W;
+    int ty_first = pixels.y / TILE_H, ty_last = pixels.w / TILE_H;
+    /* a bounding box inside one tile needs no edge tests: the raster stage's are exact (most triangles of a
+     * dense mesh are such) */
+    int one_tile = tx_first == tx_last && ty_first == ty_last;
     edge_t e[3];
-    triangle_edges(rt, e);
-    for (int ty = pixels.y / TILE_H; ty <= pixels.w / TILE_H; ++ty) {
-        for (int tx = pixels.x / TILE_W; tx <= pixels.z / TILE_W; ++tx) {
+    if (!one_tile)
+        triangle_edges(rt, e);
+    for (int ty = ty_first; ty <= ty_last; ++ty) {
+        for (int tx = tx_first; tx <= tx_last; ++tx) {
             long x0 = PIXEL_CENTER(tx * TILE_W), x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);
             long y0 = PIXEL_CENTER(ty * TILE_H), y1 = PIXEL_CENTER(ty * TILE_H + TILE_H - 1);
-            if (!(tile_touches_edge(&e[0], x0, y0, x1, y1) && tile_touches_edge(&e[1], x0, y0, x1, y1) &&
-                  tile_touches_edge(&e[2], x0, y0, x1, y1)))
+            int touches = one_tile || (tile_touches_edge(&e[0], x0, y0, x1, y1) &&
+                                       tile_touches_edge(&e[1], x0, y0, x1, y1) &&
+                                       tile_touches_edge(&e[2], x0, y0, x1, y1));
+            if (!touches)
                 continue;
             int tile = ty * tiles_x + tx;
             if (write_lists) {
