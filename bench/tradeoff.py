@@ -122,7 +122,7 @@ def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict],
     rows, images = [], {"reference": reference}
     warm_up(lambda: renderer.render(dtype=np.uint8))     # once per scene; then each variant's first frame
     for v in variants(renderer.device.info.has_fp64):
-        ms = median_frame_ms(renderer, frames, 0.0, **v)  # a frame that builds the kernels, then the median
+        ms = median_frame_ms(renderer, frames, warm_up_s=0.0, **v)  # a frame to build the kernels, then the median
         image = renderer.render(dtype=np.float32, **v)
         c = clshade.compare(image, reference)
         rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": ms, "ssim": c.ssim,

@@ -111,7 +111,7 @@ def choose_variant(scene: Scene, min_ssim: float, *, device: Union[None, str, Co
         return Choice(min_ssim, Measurement(*best), tuple(Measurement(*s) for s in scores), crop)
     full = Renderer(scene, device=compute)
     warm_up(lambda: full.render(dtype=np.uint8))   # once: then each variant's first frame only builds it
-    measured = [Measurement(options, ssim, median_frame_ms(full, TIMED_FRAMES, 0.0, **options)
+    measured = [Measurement(options, ssim, median_frame_ms(full, TIMED_FRAMES, warm_up_s=0.0, **options)
                             if ssim >= min_ssim else None) for options, ssim in scores]
     chosen = min((m for m in measured if m.ms is not None), key=lambda m: m.ms)
     return Choice(min_ssim, chosen, tuple(measured), crop)

@@ -145,8 +145,7 @@ class Renderer:
         vec4 = 16 * self.n_vertices
         self._clip, self._world, self._normals, self._colors = (self._empty(vec4) for _ in range(4))
         self._tri_normals, self._tri_colors = self._empty(16 * self.n_tris), self._empty(16 * self.n_tris)
-        self._overflow_capacity = max(1024, self.n_tris // 8)
-        self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * (self.n_tris + self._overflow_capacity))
+        self._size_raster_tris(max(1024, self.n_tris // 8))
         self._overflow_count = self._empty(4)
 
     def _size_frame(self, crop: Optional[tuple[int, int, int, int]]) -> None:
@@ -158,9 +157,7 @@ class Renderer:
         n_tiles = self.tiles_x * self.tiles_y
         self._tile_counters = self._empty(4 * n_tiles)
         self._tile_offsets = self._empty(4 * (n_tiles + 1))
-        # a first guess, grown by the first frame that needs more
-        self._tile_list_capacity = 4 * (self.n_tris + n_tiles)
-        self._tile_lists = self._empty(4 * self._tile_list_capacity)
+        self._size_tile_lists(4 * (self.n_tris + n_tiles))   # a first guess, grown by a frame that needs more
         n_pixels = self.width * self.height
         self._vis_tri, self._vis_b1, self._vis_b2 = (self._empty(4 * n_pixels) for _ in range(3))
         self._images: dict[tuple[str, int], cl.Buffer] = {}
@@ -299,12 +296,18 @@ class Renderer:
 
     def _grow(self, overflow: int, tile_entries: int) -> None:
         if overflow > self._overflow_capacity:
-            self._overflow_capacity = overflow * 2
-            self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize *
-                                            (self.n_tris + self._overflow_capacity))
+            self._size_raster_tris(overflow * 2)
         if tile_entries > self._tile_list_capacity:
-            self._tile_list_capacity = int(tile_entries * 1.25) + 1024
-            self._tile_lists = self._empty(4 * self._tile_list_capacity)
+            self._size_tile_lists(int(tile_entries * 1.25) + 1024)
+
+    def _size_raster_tris(self, overflow_capacity: int) -> None:
+        """Screen-triangle slots: one per triangle, then `overflow_capacity` for clipped triangles' extra pieces."""
+        self._overflow_capacity = overflow_capacity
+        self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * (self.n_tris + overflow_capacity))
+
+    def _size_tile_lists(self, capacity: int) -> None:
+        self._tile_list_capacity = capacity
+        self._tile_lists = self._empty(4 * capacity)
 
     def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
         """Transform, setup, binning and rasterization: the visibility buffer of a frame."""

@@ -14,7 +14,7 @@ from typing import Optional
 from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
 from clshade.scene import Scene, Shading
 
-TILE_W = 16
+TILE_W = 16   # a tile is one raster work-item: 16 x 16 pixels amortize each triangle's setup over its rows
 TILE_H = 16
 MAX_SPECIALIZED_LIGHTS = 8
 MAX_SQUARING_EXPONENT = 2 ** 24   # integers up to here are exact in float32; pow() takes larger ones

@@ -15,7 +15,8 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
     if (s >= n_tris + min(*overflow_count, overflow_capacity) || raster_tris[s].tri < 0)
         return;
     raster_tri_t rt = raster_tris[s];
-    bin_triangle(&rt, s, width, height, tiles_x, 1, tile_counters, tile_lists, tile_list_capacity);
+    bin_triangle(&rt, covered_pixel_range(bounding_box(&rt), width, height), s, tiles_x, 1, tile_counters,
+                 tile_lists, tile_list_capacity);
 }
 
 /* Offsets from counts, in one work-item: a few thousand tiles, in order, so the lists are the same every frame.

@@ -16,23 +16,12 @@ int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
     return edge_value(e, px, py) + e->bias >= 0;
 }
 
-/* The pixels whose centres the bounding box holds (centre 256 i + 128 within [min, max]): empty when
- * first > last, and then the triangle covers no pixel of the region. */
-int4 covered_pixel_range(const raster_tri_t *rt, int width, int height)
-{
-    int xmin = min(min(rt->x.x, rt->x.y), rt->x.z), xmax = max(max(rt->x.x, rt->x.y), rt->x.z);
-    int ymin = min(min(rt->y.x, rt->y.y), rt->y.z), ymax = max(max(rt->y.x, rt->y.y), rt->y.z);
-    return (int4)(first_center(xmin), first_center(ymin), last_center(xmax, width), last_center(ymax, height));
-}
-
 /* Counts the screen triangle in each tile it may cover (write_lists = 0), or lists its slot there (1): the
- * count's tile_counters are the tiles' sizes, the write's their next free entries. */
-void bin_triangle(const raster_tri_t *rt, int slot, int width, int height, int tiles_x, int write_lists,
+ * count's tile_counters are the tiles' sizes, the write's their next free entries. pixels: its
+ * covered_pixel_range(), not empty (setup makes no screen triangle of an empty one). */
+void bin_triangle(const raster_tri_t *rt, int4 pixels, int slot, int tiles_x, int write_lists,
                   __global volatile int *tile_counters, __global int *tile_lists, int tile_list_capacity)
 {
-    int4 pixels = covered_pixel_range(rt, width, height);
-    if (pixels.x > pixels.z || pixels.y > pixels.w)
-        return;
     int tx_first = pixels.x / TILE_W, tx_last = pixels.z / TILE_W;
     int ty_first = pixels.y / TILE_H, ty_last = pixels.w / TILE_H;
     /* a bounding box inside one tile needs no edge tests: the raster stage's are exact (most triangles of a

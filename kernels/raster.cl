@@ -163,14 +163,13 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         raster_tri_t rt = raster_tris[tile_lists[k]];
         edge_t e[3];
         triangle_edges(&rt, e);
-        int x_min = min(min(rt.x.x, rt.x.y), rt.x.z), x_max = max(max(rt.x.x, rt.x.y), rt.x.z);
-        int y_min = min(min(rt.y.x, rt.y.y), rt.y.z), y_max = max(max(rt.y.x, rt.y.y), rt.y.z);
+        int4 box = bounding_box(&rt);
         /* the tile's rows and columns whose pixel centres the bounding box holds */
-        int row_first = max(y_first, first_center(y_min)), row_last = min(y_last, last_center(y_max, height));
-        int col_first = max(0, first_center(x_min) - x_first);
-        int col_last = min(x_last, last_center(x_max, width)) - x_first;
+        int4 pixels = covered_pixel_range(box, width, height);
+        int row_first = max(y_first, pixels.y), row_last = min(y_last, pixels.w);
+        int col_first = max(0, pixels.x - x_first), col_last = min(x_last, pixels.z) - x_first;
         float3 z_over_area = rt.z.xyz / (float)edge_value(&e[0], rt.x.x, rt.y.x);
-        if (x_max - x_min < SMALL_EXTENT && y_max - y_min < SMALL_EXTENT)
+        if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
             draw_small(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
         else
             draw_large(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);

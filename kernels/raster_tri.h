@@ -21,6 +21,22 @@ int last_center(int hi, int size)
     return hi < 128 ? -1 : min(size - 1, (hi - 128) >> 8);
 }
 
+/* The screen triangle's bounding box on the grid: (x min, y min, x max, y max) */
+int4 bounding_box(const raster_tri_t *rt)
+{
+    return (int4)(min(min(rt->x.x, rt->x.y), rt->x.z), min(min(rt->y.x, rt->y.y), rt->y.z),
+                  max(max(rt->x.x, rt->x.y), rt->x.z), max(max(rt->y.x, rt->y.y), rt->y.z));
+}
+
+/* The pixels of a width x height region whose centres the bounding box holds (centre 256 i + 128 within
+ * [min, max]): (first column, first row, last column, last row), empty when a first is past its last, and then
+ * the triangle covers no pixel of the region. */
+int4 covered_pixel_range(int4 box, int width, int height)
+{
+    return (int4)(first_center(box.x), first_center(box.y), last_center(box.z, width),
+                  last_center(box.w, height));
+}
+
 typedef struct {
     long dx, dy;        /* edge vector b - a */
     long ax, ay;        /* its start */

@@ -127,7 +127,7 @@ __kernel void setup_triangles(int n_tris,
         if (piece == 0 || (piece > 0) != (area2 > 0))
             continue;
         raster_tri_t rt = make_raster_tri(&poly, &screen, k, k + 1, t);
-        int4 pixels = covered_pixel_range(&rt, width, height);
+        int4 pixels = covered_pixel_range(bounding_box(&rt), width, height);
         if (pixels.x > pixels.z || pixels.y > pixels.w)
             continue;       /* no pixel centre of the region in its bounding box: nothing to bin or scan */
         if (slot < 0) {
@@ -137,7 +137,7 @@ __kernel void setup_triangles(int n_tris,
             slot = n_tris + extra;
         }
         raster_tris[slot] = rt;
-        bin_triangle(&rt, slot, width, height, tiles_x, 0, tile_counters, 0, 0);
+        bin_triangle(&rt, pixels, slot, tiles_x, 0, tile_counters, 0, 0);
         slot = -1;
     }
 }

@@ -1,10 +1,11 @@
 """Extreme inputs, one catalogue row each (issue 4): what clshade does at the edges of the scene contract.
 
 Every case runs for every method x model, in the precise build and the fast-math build (native_ functions and
-contracted multiply-adds, which move the results by rounding), on every CPU OpenCL device. Each run checks that the image is finite and in [0, 1], that drawing it again gives the same
-bits, that it agrees with the float64 reference renderer where the result is defined, and the case's own
-documented result. Cases about rasterization also compare `coverage_counts()` with `coverage_reference()`
-exactly. docs/robustness.md is this catalogue as a table; the last test keeps the two in step.
+contracted multiply-adds, which move the results by rounding), on every CPU OpenCL device. Each run checks that
+the image is finite and in [0, 1], that drawing it again gives the same bits, that it agrees with the float64
+reference renderer where the result is defined, and the case's own documented result. Cases about
+rasterization also compare `coverage_counts()` with `coverage_reference()` exactly. docs/robustness.md is this
+catalogue as a table; the last test keeps the two in step.
 
 Most cases share a few light rigs and the default exponents (alpha 32, beta 128): specialized kernels are
 compiled per kind of light and exponent, so sharing them keeps the number of builds, and the run time, small.
