@@ -82,7 +82,6 @@ def densest_crop(scene: Scene, device: ComputeDevice) -> tuple[int, int, int, in
     scale = min(1.0, COVERAGE_SIDE / max(width, height))
     small = (max(1, round(width * scale)), max(1, round(height * scale)))
     coverage_renderer = Renderer(scene.with_options(size=small, method="flat"), device=device)
-    coverage_renderer.render()
     covered = (coverage_renderer.triangle_ids() >= 0).astype(np.int64)
     # summed-area table: covered pixels of every window of the crop's size, on the small map
     win_w, win_h = max(1, round(side_w * scale)), max(1, round(side_h * scale))

@@ -1,14 +1,14 @@
 """The Renderer: a scene's buffers on one OpenCL device, and the order of the stages of a frame.
 
-transform (vertices) -> setup (triangles: cull, clip, snap) -> bin (tiles) -> raster (visibility buffer)
--> shade (pixels) -> readback.
+transform (vertices) -> setup (triangles: cull, clip, snap) -> bin (tiles) -> raster (each tile's visibility
+buffer) and shade (its pixels), in one kernel -> readback.
 """
 from __future__ import annotations
 
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable, Iterator, Optional, Sequence, Union
+from typing import Iterator, Optional, Sequence, Union
 
 import numpy as np
 import pyopencl as cl
@@ -27,6 +27,7 @@ GROUP = 64                  # work-group size of the per-vertex, per-triangle an
 # per-tile work-items hold a tile of depths in private memory: small groups keep a CPU runtime's per-group
 # private storage small and give the cores many groups to share
 RASTER_GROUP = 4
+PIXEL_RUN = 8               # the most pixels shaded at once (Variant.shade_lanes)
 
 MF = cl.mem_flags
 
@@ -108,7 +109,7 @@ class Renderer:
 
     def _check_memory(self, n_pixels: int) -> None:
         """Refuses a frame whose buffers cannot fit the device, before allocating any of them."""
-        per_pixel = 4 + 8 + 12 + 3          # visibility buffer (id, barycentrics), float and 8-bit RGB images
+        per_pixel = 12 + 3 + 4              # float and 8-bit RGB images, the debug outputs' int image
         per_vertex, per_tri = 4 * 16 + 16 + 16 + 4, 16 + 16 + 16 + 16 + layout.raster_tri_dtype.itemsize
         need = n_pixels * per_pixel + self.n_vertices * per_vertex + self.n_tris * per_tri
         have = self.device.info.device.global_mem_size
@@ -158,9 +159,7 @@ class Renderer:
         self._tile_counters = self._empty(4 * n_tiles)
         self._tile_offsets = self._empty(4 * (n_tiles + 1))
         self._size_tile_lists(4 * (self.n_tris + n_tiles))   # a first guess, grown by a frame that needs more
-        n_pixels = self.width * self.height
-        self._vis_tri, self._vis_b1, self._vis_b2 = (self._empty(4 * n_pixels) for _ in range(3))
-        self._images: dict[tuple[str, int], cl.Buffer] = {}
+        self._images: dict[np.dtype, cl.Buffer] = {}
 
     def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
         """Moves the camera and/or replaces the lights; meshes and programs stay."""
@@ -251,15 +250,24 @@ class Renderer:
             raise UsageError("size: a Renderer draws one size; make a Renderer of scene.with_options(size=...)")
         variant = self.variant(dtype=dtype, method=method, model=model, **options)
         with _device_errors(self):
-            return self._frame(variant, variant.raster_options(), lambda: self._shade(variant))
+            return self._frame(variant, variant.raster_options(), np.uint8 if variant.output == "uint8"
+                               else np.float32, (self.height, self.width, 3))
 
     def coverage_counts(self, **options: object) -> np.ndarray:
         """A debug output: (height, width) int32, how many screen triangles cover each pixel centre, before the
         depth test (a clipped triangle's pieces count one each). A closed mesh with cull="back" covers each
         pixel it hides exactly once, and the triangles around a shared edge never both."""
+        return self._debug_frame("COVERAGE_COUNT", options)
+
+    def triangle_ids(self, **options: object) -> np.ndarray:
+        """A debug output: (height, width) int32, the triangle drawn at each pixel (numbered across meshes in
+        scene order) by a frame with these options, -1 where the background shows."""
+        return self._debug_frame("TRIANGLE_IDS", options)
+
+    def _debug_frame(self, output: str, options: dict[str, object]) -> np.ndarray:
         variant = self.variant(**options)
         with _device_errors(self):
-            return self._frame(variant, variant.raster_options() + ["-DCOVERAGE_COUNT"], self.triangle_ids)
+            return self._frame(variant, variant.raster_options(output), np.int32, (self.height, self.width))
 
     def stage_times_ms(self) -> dict[str, float]:
         """The last frame's device time per stage (transform, setup, bin, raster, shade, readback) in ms, from
@@ -276,17 +284,33 @@ class Renderer:
         if self.device.profile:
             self._timeline.append((stage, event))
 
-    def _frame(self, variant: Variant, raster_options: list[str], read: Callable[[], np.ndarray]) -> np.ndarray:
-        """Enqueues a frame's stages and `read` (which reads back its result) without waiting on the device in
-        between: the clipped-triangle overflow and the tile lists are sized by their last frame's need, and
-        their counts come back with the result. A frame that outgrew either is drawn again, larger."""
+    def _frame(self, variant: Variant, raster_options: list[str], dtype: type,
+               shape: tuple[int, ...]) -> np.ndarray:
+        """Enqueues a frame's stages and the readback of its image (`shape` values of `dtype`, as the raster
+        stage's build options make it) without waiting on the device in between: the clipped-triangle overflow
+        and the tile lists are sized by their last frame's need, and their counts come back with the image. A
+        frame that outgrew either is drawn again, larger."""
+        image_buffer, pitch = self._image_buffer(np.dtype(dtype))
         while True:
             overflow, tile_entries = np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.int32)
-            self._rasterize(variant, raster_options)
+            self._timeline = []
+            self._transform(variant)
+            self._setup(variant)
+            self._bin(variant)
+            self._raster(raster_options, image_buffer, pitch)
             queue, n_tiles = self.device.queue, self.tiles_x * self.tiles_y
             cl.enqueue_copy(queue, overflow, self._overflow_count, is_blocking=False)
             cl.enqueue_copy(queue, tile_entries, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False)
-            result = read()   # blocking: the in-order queue has run everything before it
+            result = np.empty(shape, dtype=dtype)
+            # blocking: the in-order queue has run everything before it
+            if pitch == self.width:
+                self._record("readback", cl.enqueue_copy(queue, result, image_buffer))
+            else:
+                row_bytes = result.nbytes // self.height
+                self._record("readback", cl.enqueue_copy(
+                    queue, result, image_buffer, buffer_origin=(0, 0), host_origin=(0, 0),
+                    region=(row_bytes, self.height), buffer_pitches=(row_bytes // self.width * pitch,),
+                    host_pitches=(row_bytes,)))
             if overflow[0] <= self._overflow_capacity and tile_entries[0] <= self._tile_list_capacity:
                 return result
             if tile_entries[0] == np.iinfo(np.int32).max:
@@ -309,26 +333,25 @@ class Renderer:
         self._tile_list_capacity = capacity
         self._tile_lists = self._empty(4 * capacity)
 
-    def _rasterize(self, variant: Variant, raster_options: list[str]) -> None:
-        """Transform, setup, binning and rasterization: the visibility buffer of a frame."""
-        self._timeline = []
-        self._transform(variant)
-        self._setup(variant)
-        self._bin(variant)
+    def _image_buffer(self, dtype: np.dtype) -> tuple[cl.Buffer, int]:
+        """The device image for values of dtype (int32: a debug output), and its row pitch in pixels: a colour
+        image's rows are padded to whole runs of 8 pixels, which the shading writes as aligned vectors."""
+        channels, pitch = (1, self.width) if dtype == np.int32 else (3, -(-self.width // PIXEL_RUN) * PIXEL_RUN)
+        if dtype not in self._images:
+            self._images[dtype] = self._empty(channels * dtype.itemsize * pitch * self.height)
+        return self._images[dtype], pitch
+
+    def _raster(self, raster_options: list[str], image_buffer: cl.Buffer, pitch: int) -> None:
+        """Rasterization and shading, tile by tile, into the image (or a debug output)."""
         raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
         n_tiles = self.tiles_x * self.tiles_y
-        self._record("raster", raster(self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,),
-                                      self._raster_tris, self._tile_offsets, self._tile_lists,
-                                      np.int32(self._tile_list_capacity), np.int32(self.width),
-                                      np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles),
-                                      self._vis_tri, self._vis_b1, self._vis_b2))
-
-    def triangle_ids(self) -> np.ndarray:
-        """The last frame's visibility buffer: (height, width) int32, the triangle drawn at each pixel
-        (numbered across meshes in scene order), -1 where the background shows."""
-        ids = np.empty((self.height, self.width), dtype=np.int32)
-        cl.enqueue_copy(self.device.queue, ids, self._vis_tri)
-        return ids
+        background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
+        self._record("raster+shade", raster(
+            self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
+            self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
+            np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world,
+            self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
+            np.int32(self.n_lights), background, image_buffer, np.int32(pitch)))
 
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
@@ -356,8 +379,8 @@ class Renderer:
 
     def _bin(self, variant: Variant) -> None:
         """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""
-        kernel = self.device.kernel("bin.cl", "bin_triangles", variant.raster_options())
-        scan = self.device.kernel("bin.cl", "scan_tile_counts", variant.raster_options())
+        kernel = self.device.kernel("bin.cl", "bin_triangles", variant.bin_options())
+        scan = self.device.kernel("bin.cl", "scan_tile_counts", variant.bin_options())
         queue = self.device.queue
         n_tiles = self.tiles_x * self.tiles_y
         self._record("bin", scan(queue, (1,), (1,), np.int32(n_tiles), self._tile_counters, self._tile_offsets))
@@ -366,22 +389,3 @@ class Renderer:
                                    np.int32(self._overflow_capacity), np.int32(self.width), np.int32(self.height),
                                    np.int32(self.tiles_x), self._tile_counters, self._tile_lists,
                                    np.int32(self._tile_list_capacity)))
-
-    def _shade(self, variant: Variant) -> np.ndarray:
-        kernel = self.device.kernel("shade.cl", "shade_pixels", variant.shade_options())
-        n_pixels = self.width * self.height
-        dtype = np.uint8 if variant.output == "uint8" else np.float32
-        work_items = -(-n_pixels // variant.shade_lanes)
-        key = (variant.output, variant.shade_lanes)
-        if key not in self._images:
-            # whole work-items of pixels: each writes its pixels as aligned vectors, the tail's past the image
-            self._images[key] = self._empty(3 * np.dtype(dtype).itemsize * variant.shade_lanes * work_items)
-        image_buffer = self._images[key]
-        background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
-        self._record("shade", kernel(self.device.queue, (_padded(work_items),), (GROUP,), np.int32(n_pixels),
-                             self._vis_tri, self._vis_b1, self._vis_b2, self._faces, self._world, self._normals,
-                             self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
-                             np.int32(self.n_lights), background, image_buffer))
-        image = np.empty((self.height, self.width, 3), dtype=dtype)
-        self._record("readback", cl.enqueue_copy(self.device.queue, image, image_buffer))
-        return image

@@ -97,16 +97,24 @@ class Variant:
     def _tiles() -> list[str]:
         return [f"-DTILE_W={TILE_W}", f"-DTILE_H={TILE_H}"]
 
-    def raster_options(self) -> list[str]:
+    def bin_options(self) -> list[str]:
         return self._common() + self._tiles()
+
+    def raster_options(self, debug_output: Optional[str] = None) -> list[str]:
+        """The raster stage's, which shades each tile's pixels; debug_output ("TRIANGLE_IDS" or
+        "COVERAGE_COUNT"): an int image of that instead of colours."""
+        if debug_output is not None:
+            return self.bin_options() + [f"-D{debug_output}"]
+        return self.bin_options() + self.shade_options()
 
     @property
     def shade_lanes(self) -> int:
-        """Pixels per shade work-item: one 256-bit vector of the shading arithmetic's type."""
+        """Pixels shaded at once: one 256-bit vector of the shading arithmetic's type."""
         return 4 if self.precision == "float64" else 8
 
     def shade_options(self) -> list[str]:
-        options = self._common() + [f"-DLANES={self.shade_lanes}", f"-DMETHOD_{self.method.upper()}"]
+        """shade.h's part of the raster stage's options."""
+        options = [f"-DLANES={self.shade_lanes}", f"-DMETHOD_{self.method.upper()}"]
         if self.method != "flat":
             options += self._lighting()
         if self.method == "phong" and self.renormalize:

@@ -1,12 +1,24 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
- * into a visibility buffer (the original triangle index and its perspective-correct barycentrics per pixel).
- * One work-item per tile, its depths in private memory: tiles run in parallel and none writes another's
- * pixels. A triangle is walked only over the tile rows and columns its bounding box spans, eight pixels of a
- * row at a time in vector lanes, so that a CPU compiler maps them to SIMD instructions.
- * Build options: TILE_W (a multiple of 8), TILE_H; COVERAGE_COUNT: a debug output instead, how many screen
- * triangles cover each pixel centre (no depth test), written to vis_tri, so that watertightness can be tested
- * directly. */
+ * into the tile's visibility buffer (the original triangle index and its perspective-correct barycentrics per
+ * pixel), which stage 5 (shade.h) then colours, each pixel once.
+ * One work-item per tile, its visibility buffer in private memory: tiles run in parallel and none writes
+ * another's pixels, and nothing of the buffer goes through global memory. A triangle is walked only over the
+ * tile rows and columns its bounding box spans, eight pixels of a row at a time in vector lanes, so that a CPU
+ * compiler maps them to SIMD instructions.
+ * Build options: TILE_W (a multiple of 8), TILE_H, plus shade.h's; or, for debug outputs written to an int
+ * image instead of colours, TRIANGLE_IDS: the triangle drawn at each pixel, -1 for the background, or
+ * COVERAGE_COUNT: how many screen triangles cover each pixel centre (no depth test), so that watertightness can
+ * be tested directly. */
 #include "raster_tri.h"
+#if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
+typedef int pixel_value;
+#else
+#include "shade.h"
+typedef channel pixel_value;
+#if TILE_W % LANES != 0
+#error "TILE_W must be a multiple of LANES: a tile row is shaded LANES pixels at a time"
+#endif
+#endif
 
 /* A tile row is walked in chunks of 8 lanes: 16-wide vectors in function arguments break PyPI's PoCL 3.0. */
 #define CHUNK 8
@@ -132,9 +144,17 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
                               __global const int *tile_offsets,   /* tile t's list is [offsets[t], offsets[t+1]) */
                               __global const int *tile_lists, int tile_list_capacity,
                               int width, int height, int tiles_x, int n_tiles,
-                              __global int *vis_tri,              /* original triangle index, -1: background */
-                              __global float *vis_b1,             /* barycentrics 1 and 2; 0 is 1 - both */
-                              __global float *vis_b2)
+                              __global const int4 *faces,
+                              __global const float4 *world,
+                              __global const float4 *normals,
+                              __global const float4 *vertex_colors,
+                              __global const float4 *tri_normals,
+                              __global const float4 *tri_colors,
+                              __global const material_t *materials,
+                              __global const light_t *lights, int n_lights,
+                              float4 background,
+                              __global pixel_value *image,       /* packed RGB, or the debug output */
+                              int row_pitch)                     /* the image's row length in pixels */
 {
     int tile_index = get_global_id(0);
     if (tile_index >= n_tiles)
@@ -175,12 +195,19 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
             draw_large(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
     }
 
+#if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
+    for (int row = y_first; row <= y_last; ++row)
+        for (int c = 0; c <= x_last - x_first; ++c)
+            image[row * row_pitch + x_first + c] = tile.tri[row - y_first][c];
+#else
+    shading_inputs_t in = {faces, world, normals, vertex_colors, tri_normals, tri_colors, materials, lights,
+                           n_lights, background};
     for (int row = y_first; row <= y_last; ++row) {
-        int r = row - y_first, pixel = row * width + x_first;
-        for (int c = 0; c <= x_last - x_first; ++c) {
-            vis_tri[pixel + c] = tile.tri[r][c];
-            vis_b1[pixel + c] = tile.b1[r][c];
-            vis_b2[pixel + c] = tile.b2[r][c];
-        }
+        int r = row - y_first;
+        /* whole runs of LANES pixels: past the image's right edge they fall in the row's padding */
+        for (int c = 0; c <= x_last - x_first; c += LANES)
+            shade_pixels(&tile.tri[r][c], &tile.b1[r][c], &tile.b2[r][c], &in, image,
+                         row * row_pitch + x_first + c);
     }
+#endif
 }

@@ -799,7 +799,7 @@ RUNS = [(case, method, model, build) for case in CASES for build in BUILDS for m
 def test_extreme_case(device, case, method, model, build):
     renderer = renderer_for(device, case.scene)
     image = renderer.render(method=method, model=model, math=build)
-    frame = Frame(case, scene(case.scene), method, model, build, image, renderer.triangle_ids(), renderer)
+    frame = Frame(case, scene(case.scene), method, model, build, image, renderer.triangle_ids(math=build), renderer)
     bad = ~np.isfinite(image)
     assert not bad.any(), f"{frame.where()}: {np.any(bad, axis=-1).sum()} pixels NaN or Inf"
     assert image.min() >= 0.0 and image.max() <= 1.0, f"{frame.where()}: outside [0, 1]"

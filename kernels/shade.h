@@ -1,0 +1,183 @@
+/* Stage 5, shading, run by the raster stage at the end of each tile: each pixel of the tile's visibility
+ * buffer is coloured once, however deep the overdraw was. Flat and Gouraud take their colours from the earlier
+ * stages; Phong shading interpolates the normal and position, renormalizes and lights per fragment.
+ * A tile row is shaded LANES pixels at a time in vector lanes. The pixels of a run of lanes that show one
+ * triangle share its vertices, so each run loads them once and interpolates for all its lanes together: a few
+ * runs per LANES pixels, instead of a gather per pixel.
+ * Build options: LANES (4 or 8), METHOD_FLAT | METHOD_GOURAUD | METHOD_PHONG, RENORMALIZE, OUTPUT_UCHAR, plus
+ * lighting.h's. */
+#ifndef CLSHADE_SHADE_H
+#define CLSHADE_SHADE_H
+
+#include "lighting.h"
+
+typedef WITH_LANES(int) index_lanes;
+typedef WITH_LANES(float) float_lanes;
+#ifdef CLSHADE_FP64
+#define MASK_OF_INDEX(m) WITH_LANES(convert_long)(m)   /* a double select's mask */
+#define REAL_OF_FLOAT(v) WITH_LANES(convert_double)(v)
+#define FLOAT_OF_REAL(v) WITH_LANES(convert_float)(v)
+#else
+#define MASK_OF_INDEX(m) (m)
+#define REAL_OF_FLOAT(v) (v)
+#define FLOAT_OF_REAL(v) (v)
+#endif
+
+/* The scene's data a fragment is shaded from: the transform and setup stages' outputs, and the materials and
+ * lights. */
+typedef struct {
+    __global const int4 *faces;
+    __global const float4 *world;
+    __global const float4 *normals;
+    __global const float4 *vertex_colors;
+    __global const float4 *tri_normals;
+    __global const float4 *tri_colors;
+    __global const material_t *materials;
+    __global const light_t *lights;
+    int n_lights;
+    float4 background;
+} shading_inputs_t;
+
+/* The image is packed RGB, three values a pixel, as the host returns it (no alpha to read back or strip), in
+ * rows padded to whole LANES pixels: LANES pixels are three aligned vectors. */
+#ifdef OUTPUT_UCHAR
+typedef uchar channel;
+typedef WITH_LANES(uchar) channel_lanes;
+/* the PNG's 8-bit value: value * 255 rounded to nearest (even on ties), saturated; rint() rather than a
+ * convert_*_sat_rte(), which PoCL emulates in about 25 instructions */
+#define CHANNEL_LANES(v) \
+    WITH_LANES(convert_uchar)(WITH_LANES(convert_int)(clamp(rint((v) * 255.0f), 0.0f, 255.0f)))
+#else
+typedef float channel;
+typedef WITH_LANES(float) channel_lanes;
+#define CHANNEL_LANES(v) (v)
+#endif
+
+/* Writes the colours of the LANES pixels from `first` on (a multiple of LANES in a padded row), interleaved
+ * R, G, B, by component swizzles rather than through memory. */
+void store_pixels(__global channel *image, int first, float_lanes r, float_lanes g, float_lanes b)
+{
+    channel_lanes cr = CHANNEL_LANES(r), cg = CHANNEL_LANES(g), cb = CHANNEL_LANES(b);
+    __global channel_lanes *out = (__global channel_lanes *)(image + 3 * first);
+#if LANES == 8
+    out[0] = (channel_lanes)(cr.s0, cg.s0, cb.s0, cr.s1, cg.s1, cb.s1, cr.s2, cg.s2);
+    out[1] = (channel_lanes)(cb.s2, cr.s3, cg.s3, cb.s3, cr.s4, cg.s4, cb.s4, cr.s5);
+    out[2] = (channel_lanes)(cg.s5, cb.s5, cr.s6, cg.s6, cb.s6, cr.s7, cg.s7, cb.s7);
+#else
+    out[0] = (channel_lanes)(cr.s0, cg.s0, cb.s0, cr.s1);
+    out[1] = (channel_lanes)(cg.s1, cb.s1, cr.s2, cg.s2);
+    out[2] = (channel_lanes)(cb.s2, cr.s3, cg.s3, cb.s3);
+#endif
+}
+
+vec3_lanes select_float4(vec3_lanes a, float4 b, mask_lanes mask)
+{
+    return select3(a, uniform3(b), mask);
+}
+
+#ifndef METHOD_FLAT
+/* The vertices' values blended by the lanes' barycentrics. */
+vec3_lanes blend3(vec3_lanes v0, vec3_lanes v1, vec3_lanes v2, real_lanes b0, real_lanes b1, real_lanes b2)
+{
+    return add3(add3(scale3(v0, b0), scale3(v1, b1)), scale3(v2, b2));
+}
+
+#ifdef METHOD_GOURAUD
+/* Gouraud colours of triangle t where some vertex has no normal, so no colour from the transform stage (w = 0):
+ * such a vertex is lit here with the face normal. */
+vec3_lanes blend_unlit_vertices(int t, real_lanes b0, real_lanes b1, real_lanes b2, const shading_inputs_t *in)
+{
+    int4 f = in->faces[t];
+    int vertex[3] = {f.x, f.y, f.z};
+    surface_lanes s = uniform_surface(&in->materials[f.w]);
+    vec3_lanes c[3];
+    for (int v = 0; v < 3; ++v) {
+        float4 lit = in->vertex_colors[vertex[v]];
+        c[v] = lit.w > 0.0f ? uniform3(lit)
+                            : clamp3(illuminate(uniform3(in->world[vertex[v]]), uniform3(in->tri_normals[t]), &s,
+                                                in->lights, in->n_lights), 0, 1);
+    }
+    return blend3(c[0], c[1], c[2], b0, b1, b2);
+}
+#endif
+
+surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
+{
+    surface_lanes s = {select3(a.ambient, b.ambient, mask), select3(a.kd, b.kd, mask), select3(a.ks, b.ks, mask),
+                       SELECT(a.exponent, b.exponent, mask)};
+    return s;
+}
+#endif
+
+/* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background) at barycentrics b1[k], b2[k], and
+ * stores them from pixel `first` on. */
+void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2_in[LANES],
+                  const shading_inputs_t *in, __global channel *image, int first)
+{
+    index_lanes tri_lanes = WITH_LANES(vload)(0, tri);
+    mask_lanes drawn = MASK_OF_INDEX(tri_lanes >= 0);
+    vec3_lanes color = uniform3(in->background);
+    if (ANY(drawn)) {
+#ifdef METHOD_FLAT
+        for (int k = 0; k < LANES; ++k) {
+            if (tri[k] >= 0 && (k == 0 || tri[k] != tri[k - 1]))
+                color = select_float4(color, in->tri_colors[tri[k]], MASK_OF_INDEX(tri_lanes == tri[k]));
+        }
+#else
+        real_lanes b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b1_in)), b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b2_in));
+        real_lanes b0 = 1 - b1 - b2;
+#ifdef METHOD_PHONG
+        /* the background's lanes are lit too, from zeros, and then not used */
+        vec3_lanes position = splat3(0), normal = position, face_normal = position;
+#endif
+        surface_lanes s;
+        int first_material = -1;
+        /* a triangle seen again after another (A B A) is blended again, to the same values */
+        for (int k = 0; k < LANES; ++k) {
+            int t = tri[k];
+            if (t < 0 || (k > 0 && t == tri[k - 1]))
+                continue;
+            mask_lanes run = MASK_OF_INDEX(tri_lanes == t);
+            int4 f = in->faces[t];
+            if (first_material < 0) {
+                first_material = f.w;
+                s = uniform_surface(&in->materials[f.w]);
+            } else if (f.w != first_material) {
+                s = select_surface(s, uniform_surface(&in->materials[f.w]), run);
+            }
+#ifdef METHOD_GOURAUD
+            float4 c0 = in->vertex_colors[f.x], c1 = in->vertex_colors[f.y], c2 = in->vertex_colors[f.z];
+            vec3_lanes blended = c0.w > 0.0f && c1.w > 0.0f && c2.w > 0.0f
+                                     ? blend3(uniform3(c0), uniform3(c1), uniform3(c2), b0, b1, b2)
+                                     : blend_unlit_vertices(t, b0, b1, b2, in);
+            color = select3(color, blended, run);
+#else
+            float4 n[3] = {in->normals[f.x], in->normals[f.y], in->normals[f.z]};
+            float4 face_n = in->tri_normals[t];
+            /* a vertex without a normal (w = 0) takes the face normal of the triangle being drawn */
+            for (int v = 0; v < 3; ++v)
+                n[v] = n[v].w > 0.0f ? n[v] : face_n;
+            vec3_lanes p = blend3(uniform3(in->world[f.x]), uniform3(in->world[f.y]), uniform3(in->world[f.z]), b0,
+                                  b1, b2);
+            position = select3(position, p, run);
+            normal = select3(normal, blend3(uniform3(n[0]), uniform3(n[1]), uniform3(n[2]), b0, b1, b2), run);
+            face_normal = select_float4(face_normal, face_n, run);
+#endif
+        }
+#ifdef METHOD_PHONG
+        real_lanes n_len = length3(normal);
+        /* opposite vertex normals can interpolate to zero length: fall back to the face normal */
+        mask_lanes no_direction = !(n_len > 0);
+#ifdef RENORMALIZE
+        normal = div3(normal, n_len);
+#endif
+        normal = select3(normal, face_normal, no_direction);
+        color = select3(color, illuminate(position, normal, &s, in->lights, in->n_lights), drawn);
+#endif
+#endif
+        color = clamp3(color, 0, 1);
+    }
+    store_pixels(image, first, FLOAT_OF_REAL(color.x), FLOAT_OF_REAL(color.y), FLOAT_OF_REAL(color.z));
+}
+
+#endif
