@@ -33,10 +33,10 @@ raster_tri_dtype = np.dtype([
     ("y", np.int32, 4),
     ("z", np.float32, 4),
     ("inv_w", np.float32, 4),
-    ("bary", np.float32, (3, 4)),
-    ("tri", np.int32),
-    ("piece", np.int32),
-    ("pad", np.int32, 2),
+])
+
+piece_bary_dtype = np.dtype([
+    ("vertex", np.float32, (3, 4)),
 ])
 
 #: struct name in types.h -> its numpy mirror
@@ -45,4 +45,5 @@ STRUCTS = {
     "material_t": material_dtype,
     "mesh_xform_t": mesh_xform_dtype,
     "raster_tri_t": raster_tri_dtype,
+    "piece_bary_t": piece_bary_dtype,
 }

@@ -110,7 +110,8 @@ class Renderer:
     def _check_memory(self, n_pixels: int) -> None:
         """Refuses a frame whose buffers cannot fit the device, before allocating any of them."""
         per_pixel = 12 + 3 + 4              # float and 8-bit RGB images, the debug outputs' int image
-        per_vertex, per_tri = 4 * 16 + 16 + 16 + 4, 16 + 16 + 16 + 16 + layout.raster_tri_dtype.itemsize
+        per_vertex = 4 * 16 + 16 + 16 + 4
+        per_tri = 4 * 16 + layout.raster_tri_dtype.itemsize + layout.piece_bary_dtype.itemsize
         need = n_pixels * per_pixel + self.n_vertices * per_vertex + self.n_tris * per_tri
         have = self.device.info.device.global_mem_size
         if need > have:
@@ -327,7 +328,9 @@ class Renderer:
     def _size_raster_tris(self, overflow_capacity: int) -> None:
         """Screen-triangle slots: one per triangle, then `overflow_capacity` for clipped triangles' extra pieces."""
         self._overflow_capacity = overflow_capacity
-        self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * (self.n_tris + overflow_capacity))
+        slots = self.n_tris + overflow_capacity
+        self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * slots)
+        self._piece_barys = self._empty(layout.piece_bary_dtype.itemsize * slots)
 
     def _size_tile_lists(self, capacity: int) -> None:
         self._tile_list_capacity = capacity
@@ -348,7 +351,7 @@ class Renderer:
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         self._record("raster+shade", raster(
             self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
-            self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
+            self._piece_barys, self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
             np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world,
             self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
             np.int32(self.n_lights), background, image_buffer, np.int32(pitch)))
@@ -369,13 +372,17 @@ class Renderer:
         cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
         cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * self.tiles_x * self.tiles_y)
         self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
-                                     self._clip, self._world, self._face_normals, self._xforms, self._materials,
-                                     self._lights, np.int32(self.n_lights), np.int32(out.width),
+                                     self._clip, self._face_normals, self._xforms, np.int32(out.width),
                                      np.int32(out.height), self._origin, np.int32(self.width),
                                      np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x),
-                                     np.float32(guard_y), self._raster_tris, self._overflow_count,
-                                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals,
-                                     self._tri_colors))
+                                     np.float32(guard_y), self._raster_tris, self._piece_barys, self._overflow_count,
+                                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals))
+        if variant.method == "flat":
+            light = self.device.kernel("flat.cl", "light_triangles", variant.flat_options())
+            work_items = -(-self.n_tris // variant.shade_lanes)
+            self._record("light", light(queue, (_padded(work_items),), (GROUP,), np.int32(self.n_tris), self._faces,
+                                        self._world, self._tri_normals, self._materials,
+                                        self._lights, np.int32(self.n_lights), self._tri_colors))
 
     def _bin(self, variant: Variant) -> None:
         """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""

@@ -87,11 +87,13 @@ class Variant:
 
     def setup_options(self) -> list[str]:
         options = self._common()
-        if self.method == "flat":
-            options += ["-DMETHOD_FLAT"] + self._lighting()
         if self.cull == "back":
             options.append("-DCULL_BACK")
         return options + self._tiles()
+
+    def flat_options(self) -> list[str]:
+        """flat.cl's, which lights flat shading's triangles after setup."""
+        return self._common() + [f"-DLANES={self.shade_lanes}"] + self._lighting()
 
     @staticmethod
     def _tiles() -> list[str]:
@@ -109,7 +111,8 @@ class Variant:
 
     @property
     def shade_lanes(self) -> int:
-        """Pixels shaded at once: one 256-bit vector of the shading arithmetic's type."""
+        """Pixels (or flat shading's triangles) lit at once: one 256-bit vector of the shading arithmetic's
+        type."""
         return 4 if self.precision == "float64" else 8
 
     def shade_options(self) -> list[str]:

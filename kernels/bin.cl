@@ -12,7 +12,7 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
                             __global int *tile_lists, int tile_list_capacity)
 {
     int s = get_global_id(0);
-    if (s >= n_tris + min(*overflow_count, overflow_capacity) || raster_tris[s].tri < 0)
+    if (s >= n_tris + min(*overflow_count, overflow_capacity) || RT_TRI(raster_tris[s]) < 0)
         return;
     raster_tri_t rt = raster_tris[s];
     bin_triangle(&rt, covered_pixel_range(bounding_box(&rt), width, height), s, tiles_x, 1, tile_counters,

@@ -55,31 +55,39 @@ typedef struct {
     float b1[TILE_H][TILE_W], b2[TILE_H][TILE_W];
 } tile_t;
 
+/* A listed triangle as the traversal draws it. */
+typedef struct {
+    raster_tri_t rt;
+    edge_t e[3];
+    float4 bary[3];          /* its vertices' barycentrics in the original triangle */
+    float3 z_over_area;      /* the vertices' depths over the edge functions' sum, 2 * area */
+} drawn_tri_t;
+
 /* Depth-tests the chunk at row r, column c of the tile against the triangle and keeps the winners with their
  * perspective-correct barycentrics. e0, e1, e2: the unbiased edge values at the lanes' pixel centres; covered:
  * the lanes inside the triangle, by the exact integer test. */
-void draw_chunk(tile_t *tile, int r, int c, const raster_tri_t *rt, float3 z_over_area,
-                chunk_float e0, chunk_float e1, chunk_float e2, chunk_int covered)
+void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, chunk_float e0, chunk_float e1, chunk_float e2,
+                chunk_int covered)
 {
     /* window depth is affine on screen: the screen-space barycentric blend of the vertices'; nothing beyond far */
-    chunk_float z = e0 * z_over_area.x + e1 * z_over_area.y + e2 * z_over_area.z;
+    chunk_float z = e0 * t->z_over_area.x + e1 * t->z_over_area.y + e2 * t->z_over_area.z;
     covered &= z <= 1.0f;
 #ifdef COVERAGE_COUNT
     vstore8(vload8(0, &tile->tri[r][c]) + (covered & 1), 0, &tile->tri[r][c]);
 #else
     chunk_float best_z = vload8(0, &tile->z[r][c]);
     chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
-    chunk_int win = covered & NEARER(z, rt->tri, rt->piece, best_z, best_tri, best_piece);
+    chunk_int win = covered & NEARER(z, RT_TRI(t->rt), RT_PIECE(t->rt), best_z, best_tri, best_piece);
     /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w. Computed for
      * every lane and kept where it wins: skipping chunks where no lane wins mispredicts often enough to cost
      * more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
-    chunk_float q0 = e0 * rt->inv_w.x, q1 = e1 * rt->inv_w.y, q2 = e2 * rt->inv_w.z;
+    chunk_float q0 = e0 * t->rt.inv_w.x, q1 = e1 * t->rt.inv_w.y, q2 = e2 * t->rt.inv_w.z;
     chunk_float q_sum = q0 + q1 + q2;
-    chunk_float b1 = (q0 * rt->bary[0].y + q1 * rt->bary[1].y + q2 * rt->bary[2].y) / q_sum;
-    chunk_float b2 = (q0 * rt->bary[0].z + q1 * rt->bary[1].z + q2 * rt->bary[2].z) / q_sum;
+    chunk_float b1 = (q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y) / q_sum;
+    chunk_float b2 = (q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z) / q_sum;
     vstore8(select(best_z, z, win), 0, &tile->z[r][c]);
-    vstore8(select(best_tri, (chunk_int)rt->tri, win), 0, &tile->tri[r][c]);
-    vstore8(select(best_piece, (chunk_int)rt->piece, win), 0, &tile->piece[r][c]);
+    vstore8(select(best_tri, (chunk_int)RT_TRI(t->rt), win), 0, &tile->tri[r][c]);
+    vstore8(select(best_piece, (chunk_int)RT_PIECE(t->rt), win), 0, &tile->piece[r][c]);
     vstore8(select(vload8(0, &tile->b1[r][c]), b1, win), 0, &tile->b1[r][c]);
     vstore8(select(vload8(0, &tile->b2[r][c]), b2, win), 0, &tile->b2[r][c]);
 #endif
@@ -87,34 +95,34 @@ void draw_chunk(tile_t *tile, int r, int c, const raster_tri_t *rt, float3 z_ove
 
 /* A small triangle: edge values in int lanes, stepped exactly from row to row, over the chunks of its
  * bounding box's columns. */
-void draw_small(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 z_over_area,
-                int x_first, int y_first, int row_first, int row_last, int col_first, int col_last)
+void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
+                int col_first, int col_last)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
         long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
-        chunk_int e0 = (int)edge_value(&e[0], px, py) - (int)(256 * e[0].dy) * LANE_INDEX;
-        chunk_int e1 = (int)edge_value(&e[1], px, py) - (int)(256 * e[1].dy) * LANE_INDEX;
-        chunk_int e2 = (int)edge_value(&e[2], px, py) - (int)(256 * e[2].dy) * LANE_INDEX;
+        chunk_int e0 = (int)edge_value(&t->e[0], px, py) - (int)(256 * t->e[0].dy) * LANE_INDEX;
+        chunk_int e1 = (int)edge_value(&t->e[1], px, py) - (int)(256 * t->e[1].dy) * LANE_INDEX;
+        chunk_int e2 = (int)edge_value(&t->e[2], px, py) - (int)(256 * t->e[2].dy) * LANE_INDEX;
         for (int row = row_first; row <= row_last; ++row) {
-            chunk_int covered = (e0 + (int)e[0].bias >= 0) & (e1 + (int)e[1].bias >= 0) &
-                                (e2 + (int)e[2].bias >= 0);
+            chunk_int covered = (e0 + (int)t->e[0].bias >= 0) & (e1 + (int)t->e[1].bias >= 0) &
+                                (e2 + (int)t->e[2].bias >= 0);
             if (any_lane(covered))
-                draw_chunk(tile, row - y_first, c, rt, z_over_area, convert_float8(e0), convert_float8(e1),
+                draw_chunk(tile, row - y_first, c, t, convert_float8(e0), convert_float8(e1),
                            convert_float8(e2), covered);
-            e0 += (int)(256 * e[0].dx);
-            e1 += (int)(256 * e[1].dx);
-            e2 += (int)(256 * e[2].dx);
+            e0 += (int)(256 * t->e[0].dx);
+            e1 += (int)(256 * t->e[1].dx);
+            e2 += (int)(256 * t->e[2].dx);
         }
     }
 }
 
 /* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), lane by lane. */
-void draw_large(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 z_over_area,
-                int x_first, int y_first, int row_first, int row_last, int col_first, int col_last)
+void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
+                int col_first, int col_last)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
         long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
-        long k0 = edge_value(&e[0], px, py), k1 = edge_value(&e[1], px, py), k2 = edge_value(&e[2], px, py);
+        long k0 = edge_value(&t->e[0], px, py), k1 = edge_value(&t->e[1], px, py), k2 = edge_value(&t->e[2], px, py);
         for (int row = row_first; row <= row_last; ++row) {
             float f0[CHUNK], f1[CHUNK], f2[CHUNK];
             int covered[CHUNK];
@@ -124,23 +132,24 @@ void draw_large(tile_t *tile, const raster_tri_t *rt, const edge_t e[3], float3 
                 f0[lane] = (float)e0;
                 f1[lane] = (float)e1;
                 f2[lane] = (float)e2;
-                covered[lane] = e0 + e[0].bias >= 0 && e1 + e[1].bias >= 0 && e2 + e[2].bias >= 0 ? -1 : 0;
+                covered[lane] = e0 + t->e[0].bias >= 0 && e1 + t->e[1].bias >= 0 && e2 + t->e[2].bias >= 0 ? -1 : 0;
                 any_covered |= covered[lane];
-                e0 -= 256 * e[0].dy;
-                e1 -= 256 * e[1].dy;
-                e2 -= 256 * e[2].dy;
+                e0 -= 256 * t->e[0].dy;
+                e1 -= 256 * t->e[1].dy;
+                e2 -= 256 * t->e[2].dy;
             }
             if (any_covered)
-                draw_chunk(tile, row - y_first, c, rt, z_over_area, vload8(0, f0), vload8(0, f1), vload8(0, f2),
+                draw_chunk(tile, row - y_first, c, t, vload8(0, f0), vload8(0, f1), vload8(0, f2),
                            vload8(0, covered));
-            k0 += 256 * e[0].dx;
-            k1 += 256 * e[1].dx;
-            k2 += 256 * e[2].dx;
+            k0 += 256 * t->e[0].dx;
+            k1 += 256 * t->e[1].dx;
+            k2 += 256 * t->e[2].dx;
         }
     }
 }
 
 __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
+                              __global const piece_bary_t *piece_barys,
                               __global const int *tile_offsets,   /* tile t's list is [offsets[t], offsets[t+1]) */
                               __global const int *tile_lists, int tile_list_capacity,
                               int width, int height, int tiles_x, int n_tiles,
@@ -180,19 +189,31 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
     /* past the capacity the lists were not written: the host draws such a frame again */
     int list_end = min(tile_offsets[tile_index + 1], tile_list_capacity);
     for (int k = tile_offsets[tile_index]; k < list_end; ++k) {
-        raster_tri_t rt = raster_tris[tile_lists[k]];
-        edge_t e[3];
-        triangle_edges(&rt, e);
-        int4 box = bounding_box(&rt);
+        int slot = tile_lists[k];
+        drawn_tri_t t;
+        t.rt = raster_tris[slot];
+        int piece = RT_PIECE(t.rt);
+        if (piece > 0) {
+            piece_bary_t bary = piece_barys[slot];
+            for (int v = 0; v < 3; ++v)
+                t.bary[v] = bary.vertex[v];
+        } else {
+            float4 second = (float4)(0.0f, 1.0f, 0.0f, 0.0f), third = (float4)(0.0f, 0.0f, 1.0f, 0.0f);
+            t.bary[0] = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
+            t.bary[1] = piece == 0 ? second : third;
+            t.bary[2] = piece == 0 ? third : second;
+        }
+        triangle_edges(&t.rt, t.e);
+        int4 box = bounding_box(&t.rt);
         /* the tile's rows and columns whose pixel centres the bounding box holds */
         int4 pixels = covered_pixel_range(box, width, height);
         int row_first = max(y_first, pixels.y), row_last = min(y_last, pixels.w);
         int col_first = max(0, pixels.x - x_first), col_last = min(x_last, pixels.z) - x_first;
-        float3 z_over_area = rt.z.xyz / (float)edge_value(&e[0], rt.x.x, rt.y.x);
+        t.z_over_area = t.rt.z.xyz / (float)edge_value(&t.e[0], t.rt.x.x, t.rt.y.x);
         if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
-            draw_small(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
+            draw_small(&tile, &t, x_first, y_first, row_first, row_last, col_first, col_last);
         else
-            draw_large(&tile, &rt, e, z_over_area, x_first, y_first, row_first, row_last, col_first, col_last);
+            draw_large(&tile, &t, x_first, y_first, row_first, row_last, col_first, col_last);
     }
 
 #if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)

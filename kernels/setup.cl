@@ -1,8 +1,8 @@
-/* Stage 2, triangle setup: per triangle, its world face normal, the flat colour (flat shading), culling,
- * clipping, and the fixed-point screen triangles the raster stage scans, each counted in the tiles it may
- * cover (the first half of binning, done here while the triangle is at hand).
- * Build options: METHOD_FLAT, CULL_BACK, TILE_W, TILE_H, plus lighting.h's. */
-#include "lighting.h"
+/* Stage 2, triangle setup: per triangle, its world face normal, culling, clipping, and the fixed-point screen
+ * triangles the raster stage scans, each counted in the tiles it may cover (the first half of binning, done
+ * here while the triangle is at hand).
+ * Build options: CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
+#include "precision.h"
 #include "clip.h"
 #include "bin.h"
 
@@ -36,66 +36,61 @@ long fan_area2(const screen_polygon_t *s, int a, int b)
     return (s->x[a] - s->x[0]) * (s->y[b] - s->y[0]) - (s->x[b] - s->x[0]) * (s->y[a] - s->y[0]);
 }
 
-/* Fan piece (0, a, b) as the raster stage wants it: positive area, so a front face swaps its last two. */
-raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri)
+/* Fan piece (0, a, b) as the raster stage wants it: positive area, so a front face swaps its last two. Its
+ * vertices' barycentrics go to *bary where clipping made it. */
+raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri,
+                             piece_bary_t *bary)
 {
-    if (fan_area2(s, a, b) < 0) {
+    int swapped = fan_area2(s, a, b) < 0;
+    if (swapped) {
         int t = a;
         a = b;
         b = t;
     }
+    /* a + b: distinct for each piece of the fan (a = k, b = k + 1 in either order), and above 0 */
+    int piece = poly->clipped ? a + b : -swapped;
     raster_tri_t rt;
-    rt.x = (int4)((int)s->x[0], (int)s->x[a], (int)s->x[b], 0);
-    rt.y = (int4)((int)s->y[0], (int)s->y[a], (int)s->y[b], 0);
+    rt.x = (int4)((int)s->x[0], (int)s->x[a], (int)s->x[b], tri);
+    rt.y = (int4)((int)s->y[0], (int)s->y[a], (int)s->y[b], piece);
     rt.z = (float4)(s->z[0], s->z[a], s->z[b], 0.0f);
     rt.inv_w = (float4)(s->inv_w[0], s->inv_w[a], s->inv_w[b], 0.0f);
-    rt.bary[0] = poly->bary[0];
-    rt.bary[1] = poly->bary[a];
-    rt.bary[2] = poly->bary[b];
-    rt.tri = tri;
-    rt.piece = a + b;   /* distinct for each piece of the fan (a = k, b = k + 1 in either order) */
+    bary->vertex[0] = poly->bary[0];
+    bary->vertex[1] = poly->bary[a];
+    bary->vertex[2] = poly->bary[b];
     return rt;
 }
 
 __kernel void setup_triangles(int n_tris,
                               __global const int4 *faces,            /* vertex indices, .w = mesh index */
                               __global const float4 *clip,
-                              __global const float4 *world,
                               __global const float4 *face_normals,   /* object space, unit or zero */
                               __global const mesh_xform_t *xforms,
-                              __global const material_t *materials,
-                              __global const light_t *lights, int n_lights,
                               int image_width, int image_height, int2 origin,
                               int width, int height, int tiles_x,    /* the drawn region and its tiles */
                               float guard_x, float guard_y,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
+                              __global piece_bary_t *piece_barys,    /* a clipped piece's, at its slot */
                               __global volatile int *overflow_count, int overflow_capacity,
                               __global volatile int *tile_counters,  /* triangles per tile */
-                              __global float4 *tri_normal_out,       /* unit world face normal */
-                              __global float4 *tri_color_out)        /* flat shading's colour */
+                              __global float4 *tri_normal_out)       /* unit world face normal; .w: 1 where
+                                                                      * some of the triangle is drawn, else 0 */
 {
     int t = get_global_id(0);
     if (t >= n_tris)
         return;
     int4 f = faces[t];
     __global const mesh_xform_t *xf = &xforms[f.w];
-    raster_tris[t].tri = -1;
+    RT_TRI(raster_tris[t]) = -1;
 
     float4 n_obj = (float4)(face_normals[t].xyz, 0.0f);
     float3 n = (float3)(dot(xf->normal[0], n_obj), dot(xf->normal[1], n_obj), dot(xf->normal[2], n_obj));
     float n_len = LENGTH(n);
-    if (!(n_len > 0.0f))
+    if (!(n_len > 0.0f)) {
+        tri_normal_out[t] = (float4)0.0f;
         return;             /* zero area in space: covers no pixel */
+    }
     n /= n_len;
     tri_normal_out[t] = (float4)(n, 0.0f);
-
-#ifdef METHOD_FLAT
-    /* lit at the original triangle's centroid, also when the near plane clips it */
-    float4 centroid = (world[f.x] + world[f.y] + world[f.z]) / 3.0f;
-    surface_lanes s = uniform_surface(&materials[f.w]);
-    tri_color_out[t] = float4_of(clamp3(illuminate(uniform3(centroid), uniform3((float4)(n, 0.0f)), &s, lights,
-                                                   n_lights), 0, 1), 1.0f);
-#endif
 
     float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
     if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
@@ -126,7 +121,8 @@ __kernel void setup_triangles(int n_tris,
          * polygon's) would cover pixels twice */
         if (piece == 0 || (piece > 0) != (area2 > 0))
             continue;
-        raster_tri_t rt = make_raster_tri(&poly, &screen, k, k + 1, t);
+        piece_bary_t bary;
+        raster_tri_t rt = make_raster_tri(&poly, &screen, k, k + 1, t, &bary);
         int4 pixels = covered_pixel_range(bounding_box(&rt), width, height);
         if (pixels.x > pixels.z || pixels.y > pixels.w)
             continue;       /* no pixel centre of the region in its bounding box: nothing to bin or scan */
@@ -137,7 +133,11 @@ __kernel void setup_triangles(int n_tris,
             slot = n_tris + extra;
         }
         raster_tris[slot] = rt;
+        if (poly.clipped)
+            piece_barys[slot] = bary;
         bin_triangle(&rt, pixels, slot, tiles_x, 0, tile_counters, 0, 0);
         slot = -1;
     }
+    if (slot < 0)
+        tri_normal_out[t].w = 1.0f;
 }

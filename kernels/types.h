@@ -31,16 +31,24 @@ typedef struct {
     float4 normal[3];    /* rows: inverse transpose of the model matrix's upper 3x3 */
 } mesh_xform_t;
 
-/* One triangle as the raster stage sees it, after clipping (a clipped triangle becomes a fan of these). */
+/* One triangle as the raster stage sees it, after clipping (a clipped triangle becomes a fan of these), in one
+ * 64-byte cache line: the raster stage reads one for every tile it is listed in. */
 typedef struct {
-    int4 x;              /* vertex x in 1/256 pixel (fixed point), .w unused */
-    int4 y;              /* vertex y in 1/256 pixel, growing down the image */
+    int4 x;              /* vertex x in 1/256 pixel (fixed point); .w: RT_TRI */
+    int4 y;              /* vertex y in 1/256 pixel, growing down the image; .w: RT_PIECE */
     float4 z;            /* window depth per vertex, 0 at near, 1 at far */
     float4 inv_w;        /* 1 / clip w per vertex, for perspective-correct interpolation */
-    float4 bary[3];      /* barycentrics of each vertex in the original triangle (.xyz) */
-    int tri;             /* the original triangle's index (its depth-tie rank); -1: nothing to draw */
-    int piece;           /* its place in the triangle's clipped fan: the tie rank among its own pieces */
-    int pad[2];
 } raster_tri_t;
+/* the original triangle's index (its depth-tie rank); -1: nothing to draw */
+#define RT_TRI(rt) ((rt).x.w)
+/* 0: the whole triangle, unclipped, its vertices' barycentrics (1, 0, 0), (0, 1, 0), (0, 0, 1); -1: the same
+ * with the last two vertices swapped (setup's screen triangles turn counter-clockwise); above 0: a piece of its
+ * clipped fan, and the tie rank among its pieces, with its vertices' barycentrics in piece_bary_t */
+#define RT_PIECE(rt) ((rt).y.w)
+
+/* A clipped piece's vertices' barycentrics in the original triangle (.xyz each), at the piece's slot. */
+typedef struct {
+    float4 vertex[3];
+} piece_bary_t;
 
 #endif
