@@ -358,10 +358,16 @@ class Renderer:
 
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
-        self._record("transform", kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
-                                   np.int32(self.n_vertices), self._positions, self._normals_in,
-                                   self._vertex_mesh, self._xforms, self._materials, self._lights,
-                                   np.int32(self.n_lights), self._clip, self._world, self._normals, self._colors))
+        queue = self.device.queue
+        self._record("transform", kernel(queue, (_padded(self.n_vertices),), (GROUP,), np.int32(self.n_vertices),
+                                         self._positions, self._normals_in, self._vertex_mesh, self._xforms,
+                                         self._clip, self._world, self._normals))
+        if variant.method == "gouraud":
+            light = self.device.kernel("light.cl", "light_vertices", variant.light_options())
+            work_items = -(-self.n_vertices // variant.shade_lanes)
+            self._record("light", light(queue, (_padded(work_items),), (GROUP,), np.int32(self.n_vertices),
+                                        self._world, self._normals, self._vertex_mesh, self._materials,
+                                        self._lights, np.int32(self.n_lights), self._colors))
 
     def _setup(self, variant: Variant) -> None:
         """Triangle setup, which also counts each screen triangle in the tiles it may cover."""
@@ -378,7 +384,7 @@ class Renderer:
                                      np.float32(guard_y), self._raster_tris, self._piece_barys, self._overflow_count,
                                      np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals))
         if variant.method == "flat":
-            light = self.device.kernel("flat.cl", "light_triangles", variant.flat_options())
+            light = self.device.kernel("light.cl", "light_triangles", variant.light_options())
             work_items = -(-self.n_tris // variant.shade_lanes)
             self._record("light", light(queue, (_padded(work_items),), (GROUP,), np.int32(self.n_tris), self._faces,
                                         self._world, self._tri_normals, self._materials,

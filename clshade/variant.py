@@ -82,8 +82,7 @@ class Variant:
         return options
 
     def transform_options(self) -> list[str]:
-        lit = self.method == "gouraud"
-        return self._common() + (["-DMETHOD_GOURAUD"] + self._lighting() if lit else [])
+        return self._common()
 
     def setup_options(self) -> list[str]:
         options = self._common()
@@ -91,8 +90,8 @@ class Variant:
             options.append("-DCULL_BACK")
         return options + self._tiles()
 
-    def flat_options(self) -> list[str]:
-        """flat.cl's, which lights flat shading's triangles after setup."""
+    def light_options(self) -> list[str]:
+        """light.cl's, which lights Gouraud shading's vertices and flat shading's triangles."""
         return self._common() + [f"-DLANES={self.shade_lanes}"] + self._lighting()
 
     @staticmethod

@@ -1,24 +1,14 @@
 /* Lanes: shading arithmetic on LANES points at once, one per vector component, so that a CPU compiler maps it
- * onto SIMD instructions (PoCL does not vectorize these kernels across work-items). LANES 1 (the default) is
- * plain scalar code, for the stages that light one vertex or one triangle per work-item; the shade stage
- * takes 8 floats or 4 doubles, 256 bits (wider vectors in function arguments break PyPI's PoCL 3.0).
- * Conditions are masks (comparison results) and choices are SELECT()s, so that lanes never branch apart; a
- * branch is taken only when no lane (ANY) needs the other side. */
+ * onto SIMD instructions (PoCL does not vectorize these kernels across work-items): 8 floats or 4 doubles, 256
+ * bits (wider vectors in function arguments break PyPI's PoCL 3.0). Conditions are masks (comparison results)
+ * and choices are SELECT()s, so that lanes never branch apart; a branch is taken only when no lane (ANY) needs
+ * the other side. */
 #ifndef CLSHADE_LANES_H
 #define CLSHADE_LANES_H
 
 #include "precision.h"
 
-#ifndef LANES
-#define LANES 1
-#endif
-
-#if LANES == 1
-typedef real real_lanes;
-typedef int mask_lanes;
-#define ANY(mask) (mask)
-#define SELECT(a, b, mask) ((mask) ? (b) : (a))
-#elif LANES == 4 || LANES == 8
+#if LANES == 4 || LANES == 8
 #define PASTE(a, b) a##b
 #define EXPAND_PASTE(a, b) PASTE(a, b)               /* expands LANES before pasting */
 #define WITH_LANES(name) EXPAND_PASTE(name, LANES)   /* float -> float8 */
@@ -41,7 +31,7 @@ typedef WITH_LANES(int) mask_lanes;
 #define LOAD_LANES(array) WITH_LANES(vload)(0, array)
 #define STORE_LANES(lanes, array) WITH_LANES(vstore)(lanes, 0, array)
 #else
-#error "LANES must be 1, 4 or 8"
+#error "LANES must be 4 or 8"
 #endif
 
 typedef struct {
@@ -108,14 +98,6 @@ vec3_lanes clamp3(vec3_lanes a, real lo, real hi)
     vec3_lanes u = {clamp(a.x, lo, hi), clamp(a.y, lo, hi), clamp(a.z, lo, hi)};
     return u;
 }
-
-#if LANES == 1
-/* a point's colour for a float buffer */
-float4 float4_of(vec3_lanes v, float w)
-{
-    return (float4)((float)v.x, (float)v.y, (float)v.z, w);
-}
-#endif
 
 #if defined(MATH_FAST) && !defined(CLSHADE_FP64)
 /* no overflow-safe scaling, which fast math gives up anyway */

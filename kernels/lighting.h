@@ -1,6 +1,6 @@
 /* The illumination equations of the scene contract, once, for every shading method: flat, Gouraud and Phong
  * shading differ in where they call illuminate(), never in how it lights. It lights LANES points at once
- * (lanes.h): one vertex or triangle per call in the earlier stages, eight pixels in the shade stage.
+ * (lanes.h): vertices (Gouraud) or triangles (flat) in light.cl, pixels in the raster stage's shading (shade.h).
  *
  * Build options:
  *   MODEL_BLINN             Blinn-Phong specular (default: Phong)
