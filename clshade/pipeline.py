@@ -271,8 +271,9 @@ class Renderer:
             return self._frame(variant, variant.raster_options(output), np.int32, (self.height, self.width))
 
     def stage_times_ms(self) -> dict[str, float]:
-        """The last frame's device time per stage (transform, setup, bin, raster, shade, readback) in ms, from
-        OpenCL profiling events: the Renderer's ComputeDevice must have been made with profile=True."""
+        """The last frame's device time per stage in ms, from OpenCL profiling events: transform, light (Gouraud's
+        vertices or flat's triangles), setup, bin, raster+shade and readback. The Renderer's ComputeDevice must
+        have been made with profile=True."""
         if not self.device.profile:
             raise DeviceError("stage times need a profiling queue: Renderer(scene, device=ComputeDevice(info, "
                               "profile=True))")

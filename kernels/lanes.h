@@ -12,12 +12,15 @@
 #define PASTE(a, b) a##b
 #define EXPAND_PASTE(a, b) PASTE(a, b)               /* expands LANES before pasting */
 #define WITH_LANES(name) EXPAND_PASTE(name, LANES)   /* float -> float8 */
+typedef WITH_LANES(int) int_lanes;
 #ifdef CLSHADE_FP64
 typedef WITH_LANES(double) real_lanes;
 typedef WITH_LANES(long) mask_lanes;     /* a double comparison's result */
+#define MASK_OF_INT(m) WITH_LANES(convert_long)(m)   /* an int comparison's result as a mask of real lanes */
 #else
 typedef WITH_LANES(float) real_lanes;
 typedef WITH_LANES(int) mask_lanes;
+#define MASK_OF_INT(m) (m)
 #endif
 /* PoCL's any() tests lane after lane, a branch each; an OR of halves ends in one test */
 #define OR_HALVES(mask) ((mask).lo | (mask).hi)

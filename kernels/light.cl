@@ -44,19 +44,35 @@ surface_lanes lane_surfaces(const int material[LANES], __global const material_t
     return s;
 }
 
-/* Stores LANES colours from `first` on, `count` of them, w = 1 where `lit`: the later stages' mark of a colour. */
-void store_colors(vec3_lanes color, const int lit[LANES], int first, int count, __global float4 *colors)
+/* LANES points to light: the work-item's from `first` on, `count` of them; the lanes past the last point
+ * repeat it. lit[k] = 0: a colour that the later stages must not use (w = 0 in the buffer). */
+typedef struct {
+    lane_vec3 position, normal;
+    int material[LANES], lit[LANES];
+    int first, count;
+} points_t;
+
+int point_index(const points_t *p, int k)
 {
+    return p->first + min(k, p->count - 1);
+}
+
+/* Lights the points, clamps, and stores their colours, w = 1 where lit. */
+void light_points(const points_t *p, __global const material_t *materials, __global const light_t *lights,
+                  int n_lights, __global float4 *colors)
+{
+    surface_lanes s = lane_surfaces(p->material, materials);
+    vec3_lanes color = clamp3(illuminate(load3(p->position), load3(p->normal), &s, lights, n_lights), 0, 1);
     real r[LANES], g[LANES], b[LANES];
     STORE_LANES(color.x, r);
     STORE_LANES(color.y, g);
     STORE_LANES(color.z, b);
-    for (int k = 0; k < count; ++k)
-        colors[first + k] = lit[k] ? (float4)((float)r[k], (float)g[k], (float)b[k], 1.0f) : (float4)0.0f;
+    for (int k = 0; k < p->count; ++k)
+        colors[p->first + k] = p->lit[k] ? (float4)((float)r[k], (float)g[k], (float)b[k], 1.0f) : (float4)0.0f;
 }
 
-/* Gouraud shading: each vertex lit with its normal, clamped; w = 0 for a vertex without a normal, which the
- * shading lights with the face normal of the triangle being drawn. */
+/* Gouraud shading: each vertex lit with its normal; w = 0 for a vertex without a normal, which the shading
+ * lights with the face normal of the triangle being drawn. */
 __kernel void light_vertices(int n_vertices,
                              __global const float4 *world,
                              __global const float4 *normals,         /* the transform stage's; w = 0: none */
@@ -65,24 +81,19 @@ __kernel void light_vertices(int n_vertices,
                              __global const light_t *lights, int n_lights,
                              __global float4 *colors)
 {
-    int first = get_global_id(0) * LANES;
-    if (first >= n_vertices)
+    points_t p = {.first = get_global_id(0) * LANES};
+    if (p.first >= n_vertices)
         return;
-    int count = min(LANES, n_vertices - first);
-    lane_vec3 position, normal;
-    int material[LANES], lit[LANES];
-    /* the lanes past the last vertex repeat it */
+    p.count = min(LANES, n_vertices - p.first);
     for (int k = 0; k < LANES; ++k) {
-        int v = first + min(k, count - 1);
+        int v = point_index(&p, k);
         float4 n = normals[v];
-        put3(world[v], k, position);
-        put3(n, k, normal);
-        material[k] = vertex_mesh[v];
-        lit[k] = n.w > 0.0f;
+        put3(world[v], k, p.position);
+        put3(n, k, p.normal);
+        p.material[k] = vertex_mesh[v];
+        p.lit[k] = n.w > 0.0f;
     }
-    surface_lanes s = lane_surfaces(material, materials);
-    store_colors(clamp3(illuminate(load3(position), load3(normal), &s, lights, n_lights), 0, 1), lit, first, count,
-                 colors);
+    light_points(&p, materials, lights, n_lights, colors);
 }
 
 /* Flat shading: each drawn triangle lit once, at its centroid with its face normal. */
@@ -94,29 +105,24 @@ __kernel void light_triangles(int n_tris,
                               __global const light_t *lights, int n_lights,
                               __global float4 *tri_colors)
 {
-    int first = get_global_id(0) * LANES;
-    if (first >= n_tris)
+    points_t p = {.first = get_global_id(0) * LANES};
+    if (p.first >= n_tris)
         return;
-    int count = min(LANES, n_tris - first);
-    /* the lanes past the last triangle repeat it */
-    int drawn[LANES], any_drawn = 0;
+    p.count = min(LANES, n_tris - p.first);
+    int drawn = 0;
     for (int k = 0; k < LANES; ++k) {
-        drawn[k] = tri_normals[first + min(k, count - 1)].w > 0.0f;
-        any_drawn |= drawn[k];
+        p.lit[k] = tri_normals[point_index(&p, k)].w > 0.0f;
+        drawn |= p.lit[k];
     }
-    if (!any_drawn)
+    if (!drawn)
         return;
-    lane_vec3 centroid, normal;
-    int material[LANES];
     for (int k = 0; k < LANES; ++k) {
-        int t = first + min(k, count - 1);
+        int t = point_index(&p, k);
         int4 f = faces[t];
         /* lit at the original triangle's centroid, also when the near plane clips it */
-        put3((world[f.x] + world[f.y] + world[f.z]) / 3.0f, k, centroid);
-        put3(tri_normals[t], k, normal);
-        material[k] = f.w;
+        put3((world[f.x] + world[f.y] + world[f.z]) / 3.0f, k, p.position);
+        put3(tri_normals[t], k, p.normal);
+        p.material[k] = f.w;
     }
-    surface_lanes s = lane_surfaces(material, materials);
-    store_colors(clamp3(illuminate(load3(centroid), load3(normal), &s, lights, n_lights), 0, 1), drawn, first, count,
-                 tri_colors);
+    light_points(&p, materials, lights, n_lights, tri_colors);
 }

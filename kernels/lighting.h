@@ -63,15 +63,16 @@ real_lanes power_by_squaring(real_lanes x)
     return result;
 }
 #elif defined(SPEC_INTEGER)
-/* x^e for integers e >= 0 (exact in real up to 2^24) that differ between lanes: the bits of e by halving */
+/* x^e for integers 0 <= e <= 2^24 that differ between lanes: the bits of e, in int lanes (a real floor() is
+ * emulated in many instructions on the loop's critical path) */
 real_lanes power_by_squaring(real_lanes x, real_lanes e)
 {
+    int_lanes bits = WITH_LANES(convert_int)(e);
     real_lanes result = 1;
-    while (ANY(e > 0)) {
-        real_lanes halved = floor(e * (real)0.5);
-        result = SELECT(result, result * x, e > 2 * halved);
+    while (ANY(bits > 0)) {
+        result = SELECT(result, result * x, MASK_OF_INT((bits & 1) != 0));
         x *= x;
-        e = halved;
+        bits >>= 1;
     }
     return result;
 }

@@ -11,14 +11,11 @@
 
 #include "lighting.h"
 
-typedef WITH_LANES(int) index_lanes;
 typedef WITH_LANES(float) float_lanes;
 #ifdef CLSHADE_FP64
-#define MASK_OF_INDEX(m) WITH_LANES(convert_long)(m)   /* a double select's mask */
 #define REAL_OF_FLOAT(v) WITH_LANES(convert_double)(v)
 #define FLOAT_OF_REAL(v) WITH_LANES(convert_float)(v)
 #else
-#define MASK_OF_INDEX(m) (m)
 #define REAL_OF_FLOAT(v) (v)
 #define FLOAT_OF_REAL(v) (v)
 #endif
@@ -114,14 +111,14 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2_in[LANES],
                   const shading_inputs_t *in, __global channel *image, int first)
 {
-    index_lanes tri_lanes = WITH_LANES(vload)(0, tri);
-    mask_lanes drawn = MASK_OF_INDEX(tri_lanes >= 0);
+    int_lanes tri_lanes = WITH_LANES(vload)(0, tri);
+    mask_lanes drawn = MASK_OF_INT(tri_lanes >= 0);
     vec3_lanes color = uniform3(in->background);
     if (ANY(drawn)) {
 #ifdef METHOD_FLAT
         for (int k = 0; k < LANES; ++k) {
             if (tri[k] >= 0 && (k == 0 || tri[k] != tri[k - 1]))
-                color = select_float4(color, in->tri_colors[tri[k]], MASK_OF_INDEX(tri_lanes == tri[k]));
+                color = select_float4(color, in->tri_colors[tri[k]], MASK_OF_INT(tri_lanes == tri[k]));
         }
 #else
         real_lanes b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b1_in)), b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b2_in));
@@ -137,7 +134,7 @@ void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2
             int t = tri[k];
             if (t < 0 || (k > 0 && t == tri[k - 1]))
                 continue;
-            mask_lanes run = MASK_OF_INDEX(tri_lanes == t);
+            mask_lanes run = MASK_OF_INT(tri_lanes == t);
             int4 f = in->faces[t];
             if (first_material < 0) {
                 first_material = f.w;
