@@ -30,7 +30,7 @@ from clshade.procedural import uv_sphere  # noqa: E402
 from clshade.timing import frame_times_ms, machine_description  # noqa: E402
 
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
-STAGES = ("transform", "light", "setup", "bin", "raster+shade", "readback")
+STAGES = ("transform", "setup", "bin", "raster+shade", "readback")   # Phong shading: no light stage
 TRIANGLES = (1_000, 4_000, 16_000, 64_000, 256_000, 1_000_000, 4_000_000)
 MEGAPIXELS = (0.1, 0.5, 2.0, 8.0)
 SCENE = """
