@@ -352,23 +352,28 @@ class Renderer:
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         self._record("raster+shade", raster(
             self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
-            self._piece_barys, self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
-            np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world,
-            self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
+            self._piece_barys, self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity),
+            np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces,
+            self._world, self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
             np.int32(self.n_lights), background, image_buffer, np.int32(pitch)))
 
     def _transform(self, variant: Variant) -> None:
         kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
-        queue = self.device.queue
-        self._record("transform", kernel(queue, (_padded(self.n_vertices),), (GROUP,), np.int32(self.n_vertices),
-                                         self._positions, self._normals_in, self._vertex_mesh, self._xforms,
-                                         self._clip, self._world, self._normals))
+        self._record("transform", kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
+                                         np.int32(self.n_vertices), self._positions, self._normals_in,
+                                         self._vertex_mesh, self._xforms, self._clip, self._world, self._normals))
         if variant.method == "gouraud":
-            light = self.device.kernel("light.cl", "light_vertices", variant.light_options())
-            work_items = -(-self.n_vertices // variant.shade_lanes)
-            self._record("light", light(queue, (_padded(work_items),), (GROUP,), np.int32(self.n_vertices),
-                                        self._world, self._normals, self._vertex_mesh, self._materials,
-                                        self._lights, np.int32(self.n_lights), self._colors))
+            self._light(variant, "light_vertices", self.n_vertices, self._world, self._normals, self._vertex_mesh,
+                        self._colors)
+
+    def _light(self, variant: Variant, name: str, n_points: int, *buffers: cl.Buffer) -> None:
+        """light.cl's kernel `name` over n_points, shade_lanes of them per work-item: the point buffers, the
+        materials and lights, then the colour buffer (buffers[-1])."""
+        kernel = self.device.kernel("light.cl", name, variant.light_options())
+        work_items = -(-n_points // variant.shade_lanes)
+        self._record("light", kernel(self.device.queue, (_padded(work_items),), (GROUP,), np.int32(n_points),
+                                     *buffers[:-1], self._materials, self._lights, np.int32(self.n_lights),
+                                     buffers[-1]))
 
     def _setup(self, variant: Variant) -> None:
         """Triangle setup, which also counts each screen triangle in the tiles it may cover."""
@@ -385,11 +390,8 @@ class Renderer:
                                      np.float32(guard_y), self._raster_tris, self._piece_barys, self._overflow_count,
                                      np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals))
         if variant.method == "flat":
-            light = self.device.kernel("light.cl", "light_triangles", variant.light_options())
-            work_items = -(-self.n_tris // variant.shade_lanes)
-            self._record("light", light(queue, (_padded(work_items),), (GROUP,), np.int32(self.n_tris), self._faces,
-                                        self._world, self._tri_normals, self._materials,
-                                        self._lights, np.int32(self.n_lights), self._tri_colors))
+            self._light(variant, "light_triangles", self.n_tris, self._faces, self._world, self._tri_normals,
+                        self._tri_colors)
 
     def _bin(self, variant: Variant) -> None:
         """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""

@@ -52,6 +52,14 @@ typedef struct {
     int first, count;
 } points_t;
 
+/* This work-item's points of the n_points, into p; 0 where it has none. */
+int take_points(points_t *p, int n_points)
+{
+    p->first = get_global_id(0) * LANES;
+    p->count = min(LANES, n_points - p->first);
+    return p->first < n_points;
+}
+
 int point_index(const points_t *p, int k)
 {
     return p->first + min(k, p->count - 1);
@@ -81,10 +89,9 @@ __kernel void light_vertices(int n_vertices,
                              __global const light_t *lights, int n_lights,
                              __global float4 *colors)
 {
-    points_t p = {.first = get_global_id(0) * LANES};
-    if (p.first >= n_vertices)
+    points_t p;
+    if (!take_points(&p, n_vertices))
         return;
-    p.count = min(LANES, n_vertices - p.first);
     for (int k = 0; k < LANES; ++k) {
         int v = point_index(&p, k);
         float4 n = normals[v];
@@ -105,10 +112,9 @@ __kernel void light_triangles(int n_tris,
                               __global const light_t *lights, int n_lights,
                               __global float4 *tri_colors)
 {
-    points_t p = {.first = get_global_id(0) * LANES};
-    if (p.first >= n_tris)
+    points_t p;
+    if (!take_points(&p, n_tris))
         return;
-    p.count = min(LANES, n_tris - p.first);
     int drawn = 0;
     for (int k = 0; k < LANES; ++k) {
         p.lit[k] = tri_normals[point_index(&p, k)].w > 0.0f;

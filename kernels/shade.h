@@ -80,11 +80,11 @@ vec3_lanes blend3(vec3_lanes v0, vec3_lanes v1, vec3_lanes v2, real_lanes b0, re
 }
 
 #ifdef METHOD_GOURAUD
-/* Gouraud colours of triangle t where some vertex has no normal, so no colour from the transform stage (w = 0):
- * such a vertex is lit here with the face normal. */
-vec3_lanes blend_unlit_vertices(int t, real_lanes b0, real_lanes b1, real_lanes b2, const shading_inputs_t *in)
+/* Gouraud colours of triangle t (faces f) where some vertex has no normal, so no colour from the light stage
+ * (w = 0): such a vertex is lit here with the face normal. */
+vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, real_lanes b2,
+                                const shading_inputs_t *in)
 {
-    int4 f = in->faces[t];
     int vertex[3] = {f.x, f.y, f.z};
     surface_lanes s = uniform_surface(&in->materials[f.w]);
     vec3_lanes c[3];
@@ -96,14 +96,14 @@ vec3_lanes blend_unlit_vertices(int t, real_lanes b0, real_lanes b1, real_lanes 
     }
     return blend3(c[0], c[1], c[2], b0, b1, b2);
 }
-#endif
-
+#else
 surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 {
     surface_lanes s = {select3(a.ambient, b.ambient, mask), select3(a.kd, b.kd, mask), select3(a.ks, b.ks, mask),
                        SELECT(a.exponent, b.exponent, mask)};
     return s;
 }
+#endif
 #endif
 
 /* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background) at barycentrics b1[k], b2[k], and
@@ -115,40 +115,39 @@ void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2
     mask_lanes drawn = MASK_OF_INT(tri_lanes >= 0);
     vec3_lanes color = uniform3(in->background);
     if (ANY(drawn)) {
-#ifdef METHOD_FLAT
-        for (int k = 0; k < LANES; ++k) {
-            if (tri[k] >= 0 && (k == 0 || tri[k] != tri[k - 1]))
-                color = select_float4(color, in->tri_colors[tri[k]], MASK_OF_INT(tri_lanes == tri[k]));
-        }
-#else
+#ifndef METHOD_FLAT
         real_lanes b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b1_in)), b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b2_in));
         real_lanes b0 = 1 - b1 - b2;
+#endif
 #ifdef METHOD_PHONG
         /* the background's lanes are lit too, from zeros, and then not used */
         vec3_lanes position = splat3(0), normal = position, face_normal = position;
-#endif
         surface_lanes s;
         int first_material = -1;
-        /* a triangle seen again after another (A B A) is blended again, to the same values */
+#endif
+        /* a triangle seen again after another (A B A) is shaded again, to the same values */
         for (int k = 0; k < LANES; ++k) {
             int t = tri[k];
             if (t < 0 || (k > 0 && t == tri[k - 1]))
                 continue;
             mask_lanes run = MASK_OF_INT(tri_lanes == t);
+#ifdef METHOD_FLAT
+            color = select_float4(color, in->tri_colors[t], run);
+#else
             int4 f = in->faces[t];
+#ifdef METHOD_GOURAUD
+            float4 c0 = in->vertex_colors[f.x], c1 = in->vertex_colors[f.y], c2 = in->vertex_colors[f.z];
+            vec3_lanes blended = c0.w > 0.0f && c1.w > 0.0f && c2.w > 0.0f
+                                     ? blend3(uniform3(c0), uniform3(c1), uniform3(c2), b0, b1, b2)
+                                     : blend_unlit_vertices(t, f, b0, b1, b2, in);
+            color = select3(color, blended, run);
+#else
             if (first_material < 0) {
                 first_material = f.w;
                 s = uniform_surface(&in->materials[f.w]);
             } else if (f.w != first_material) {
                 s = select_surface(s, uniform_surface(&in->materials[f.w]), run);
             }
-#ifdef METHOD_GOURAUD
-            float4 c0 = in->vertex_colors[f.x], c1 = in->vertex_colors[f.y], c2 = in->vertex_colors[f.z];
-            vec3_lanes blended = c0.w > 0.0f && c1.w > 0.0f && c2.w > 0.0f
-                                     ? blend3(uniform3(c0), uniform3(c1), uniform3(c2), b0, b1, b2)
-                                     : blend_unlit_vertices(t, b0, b1, b2, in);
-            color = select3(color, blended, run);
-#else
             float4 n[3] = {in->normals[f.x], in->normals[f.y], in->normals[f.z]};
             float4 face_n = in->tri_normals[t];
             /* a vertex without a normal (w = 0) takes the face normal of the triangle being drawn */
@@ -160,6 +159,7 @@ void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2
             normal = select3(normal, blend3(uniform3(n[0]), uniform3(n[1]), uniform3(n[2]), b0, b1, b2), run);
             face_normal = select_float4(face_normal, face_n, run);
 #endif
+#endif
         }
 #ifdef METHOD_PHONG
         real_lanes n_len = length3(normal);
@@ -170,7 +170,6 @@ void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2
 #endif
         normal = select3(normal, face_normal, no_direction);
         color = select3(color, illuminate(position, normal, &s, in->lights, in->n_lights), drawn);
-#endif
 #endif
         color = clamp3(color, 0, 1);
     }
