@@ -13,7 +13,6 @@ typedef struct {
     float4 pos[CLIP_MAX_VERTICES];    /* clip space */
     float4 bary[CLIP_MAX_VERTICES];   /* barycentrics in the original triangle (.xyz) */
     int count;
-    int clipped;                      /* 0: the triangle itself, whose barycentrics are the unit vectors */
 } clip_polygon_t;
 
 /* Signed distance to plane `plane` (inside when >= 0). guard_x and guard_y are the band's half-widths in NDC. */
@@ -51,23 +50,18 @@ int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
     return 1;
 }
 
-/* The triangle's clipped polygon, written to *poly (not returned: the struct's copy would cost the common,
- * unclipped case more than its setup); count < 3 when nothing is left. */
+/* The clipped polygon of a triangle that triangle_inside_all() rejects, written to *poly (not returned: a struct
+ * copy costs more than the clipping); count < 3 when nothing is left. */
 void clip_triangle(const float4 c[3], float guard_x, float guard_y, clip_polygon_t *poly)
 {
     poly->count = 3;
-    poly->clipped = 0;
     for (int k = 0; k < 3; ++k) {
         poly->pos[k] = c[k];
         poly->bary[k] = (float4)((float)(k == 0), (float)(k == 1), (float)(k == 2), 0.0f);
     }
-    if (triangle_inside_all(c, guard_x, guard_y))
-        return;             /* the common case: nothing to clip */
-    poly->clipped = 1;
     for (int plane = 0; plane < CLIP_PLANES && poly->count >= 3; ++plane) {
         clip_polygon_t out;
         out.count = 0;
-        out.clipped = 1;
         for (int k = 0; k < poly->count; ++k) {
             int next = k + 1 == poly->count ? 0 : k + 1;
             float d_a = plane_distance(poly->pos[k], plane, guard_x, guard_y);

@@ -1,6 +1,6 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
- * into the tile's visibility buffer (the original triangle index and its perspective-correct barycentrics per
- * pixel), which stage 5 (shade.h) then colours, each pixel once.
+ * into the tile's visibility buffer (the original triangle index per pixel, and for Gouraud and Phong its
+ * perspective-correct barycentrics), which stage 5 (shade.h) then colours, each pixel once.
  * One work-item per tile, its visibility buffer in private memory: tiles run in parallel and none writes
  * another's pixels, and nothing of the buffer goes through global memory. A triangle is walked only over the
  * tile rows and columns its bounding box spans, eight pixels of a row at a time in vector lanes, so that a CPU
@@ -9,7 +9,11 @@
  * image instead of colours, TRIANGLE_IDS: the triangle drawn at each pixel, -1 for the background, or
  * COVERAGE_COUNT: how many screen triangles cover each pixel centre (no depth test), so that watertightness can
  * be tested directly. */
+#include "hints.h"
 #include "raster_tri.h"
+#if !defined(TRIANGLE_IDS) && !defined(COVERAGE_COUNT) && !defined(METHOD_FLAT)
+#define INTERPOLATES   /* the shading blends the vertices' values (Gouraud, Phong): it needs barycentrics */
+#endif
 #if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
 typedef int pixel_value;
 #else
@@ -52,22 +56,26 @@ typedef struct {
     float z[TILE_H][TILE_W];
     int tri[TILE_H][TILE_W];       /* COVERAGE_COUNT: the count */
     int piece[TILE_H][TILE_W];
-    float b1[TILE_H][TILE_W], b2[TILE_H][TILE_W];
+#ifdef INTERPOLATES
+    float b1_sum[TILE_H][TILE_W], b2_sum[TILE_H][TILE_W], weight[TILE_H][TILE_W];   /* see shade_pixels() */
+#endif
 } tile_t;
 
 /* A listed triangle as the traversal draws it. */
 typedef struct {
     raster_tri_t rt;
     edge_t e[3];
+#ifdef INTERPOLATES
     float4 bary[3];          /* its vertices' barycentrics in the original triangle */
+#endif
     float3 z_over_area;      /* the vertices' depths over the edge functions' sum, 2 * area */
 } drawn_tri_t;
 
 /* Depth-tests the chunk at row r, column c of the tile against the triangle and keeps the winners with their
  * perspective-correct barycentrics. e0, e1, e2: the unbiased edge values at the lanes' pixel centres; covered:
  * the lanes inside the triangle, by the exact integer test. */
-void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, chunk_float e0, chunk_float e1, chunk_float e2,
-                chunk_int covered)
+ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, chunk_float e0, chunk_float e1,
+                              chunk_float e2, chunk_int covered)
 {
     /* window depth is affine on screen: the screen-space barycentric blend of the vertices'; nothing beyond far */
     chunk_float z = e0 * t->z_over_area.x + e1 * t->z_over_area.y + e2 * t->z_over_area.z;
@@ -78,18 +86,20 @@ void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, chunk_float e0
     chunk_float best_z = vload8(0, &tile->z[r][c]);
     chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
     chunk_int win = covered & NEARER(z, RT_TRI(t->rt), RT_PIECE(t->rt), best_z, best_tri, best_piece);
-    /* perspective-correct: blend the vertices' original-triangle barycentrics weighted by 1/w. Computed for
-     * every lane and kept where it wins: skipping chunks where no lane wins mispredicts often enough to cost
-     * more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
-    chunk_float q0 = e0 * t->rt.inv_w.x, q1 = e1 * t->rt.inv_w.y, q2 = e2 * t->rt.inv_w.z;
-    chunk_float q_sum = q0 + q1 + q2;
-    chunk_float b1 = (q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y) / q_sum;
-    chunk_float b2 = (q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z) / q_sum;
     vstore8(select(best_z, z, win), 0, &tile->z[r][c]);
     vstore8(select(best_tri, (chunk_int)RT_TRI(t->rt), win), 0, &tile->tri[r][c]);
     vstore8(select(best_piece, (chunk_int)RT_PIECE(t->rt), win), 0, &tile->piece[r][c]);
-    vstore8(select(vload8(0, &tile->b1[r][c]), b1, win), 0, &tile->b1[r][c]);
-    vstore8(select(vload8(0, &tile->b2[r][c]), b2, win), 0, &tile->b2[r][c]);
+#ifdef INTERPOLATES
+    /* perspective-correct: the vertices' original-triangle barycentrics weighted by 1/w, over the weights' sum.
+     * Computed for every lane and kept where it wins: skipping chunks where no lane wins mispredicts often
+     * enough to cost more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
+    chunk_float q0 = e0 * t->rt.inv_w.x, q1 = e1 * t->rt.inv_w.y, q2 = e2 * t->rt.inv_w.z;
+    vstore8(select(vload8(0, &tile->b1_sum[r][c]), q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y,
+                   win), 0, &tile->b1_sum[r][c]);
+    vstore8(select(vload8(0, &tile->b2_sum[r][c]), q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z,
+                   win), 0, &tile->b2_sum[r][c]);
+    vstore8(select(vload8(0, &tile->weight[r][c]), q0 + q1 + q2, win), 0, &tile->weight[r][c]);
+#endif
 #endif
 }
 
@@ -181,8 +191,11 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
             vstore8((chunk_int)-1, 0, &tile.tri[r][c]);
 #endif
             vstore8((chunk_int)0, 0, &tile.piece[r][c]);
-            vstore8((chunk_float)0.0f, 0, &tile.b1[r][c]);
-            vstore8((chunk_float)0.0f, 0, &tile.b2[r][c]);
+#ifdef INTERPOLATES
+            vstore8((chunk_float)0.0f, 0, &tile.b1_sum[r][c]);
+            vstore8((chunk_float)0.0f, 0, &tile.b2_sum[r][c]);
+            vstore8((chunk_float)1.0f, 0, &tile.weight[r][c]);   /* the background's barycentrics: 0 */
+#endif
         }
     }
 
@@ -192,6 +205,7 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         int slot = tile_lists[k];
         drawn_tri_t t;
         t.rt = raster_tris[slot];
+#ifdef INTERPOLATES
         int piece = RT_PIECE(t.rt);
         if (piece > 0) {
             piece_bary_t bary = piece_barys[slot];
@@ -203,6 +217,7 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
             t.bary[1] = piece == 0 ? second : third;
             t.bary[2] = piece == 0 ? third : second;
         }
+#endif
         triangle_edges(&t.rt, t.e);
         int4 box = bounding_box(&t.rt);
         /* the tile's rows and columns whose pixel centres the bounding box holds */
@@ -227,8 +242,12 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         int r = row - y_first;
         /* whole runs of LANES pixels: past the image's right edge they fall in the row's padding */
         for (int c = 0; c <= x_last - x_first; c += LANES)
-            shade_pixels(&tile.tri[r][c], &tile.b1[r][c], &tile.b2[r][c], &in, image,
+#ifdef INTERPOLATES
+            shade_pixels(&tile.tri[r][c], &tile.b1_sum[r][c], &tile.b2_sum[r][c], &tile.weight[r][c], &in, image,
                          row * row_pitch + x_first + c);
+#else
+            shade_pixels(&tile.tri[r][c], &in, image, row * row_pitch + x_first + c);
+#endif
     }
 #endif
 }

@@ -2,62 +2,139 @@
  * triangles the raster stage scans, each counted in the tiles it may cover (the first half of binning, done
  * here while the triangle is at hand).
  * Build options: CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
+#include "hints.h"
 #include "precision.h"
 #include "clip.h"
 #include "bin.h"
 
 #define SUBPIXEL 256.0f   /* the contract allows snapping to a grid no coarser than 1/256 pixel */
 
-/* The clipped polygon on the 1/256-pixel grid of the drawn region: the image, or a crop of it whose top-left
- * pixel is `origin` (the same grid shifted by whole pixels, so a crop's pixels are the full image's bits). */
+/* A vertex on the 1/256-pixel grid of the drawn region: the image, or a crop of it whose top-left pixel is
+ * `origin` (the same grid shifted by whole pixels, so a crop's pixels are the full image's bits). Inside the
+ * guard band |x|, |y| < 2^29. */
 typedef struct {
-    long x[CLIP_MAX_VERTICES], y[CLIP_MAX_VERTICES];
-    float z[CLIP_MAX_VERTICES], inv_w[CLIP_MAX_VERTICES];
-} screen_polygon_t;
+    int x, y;
+    float z, inv_w;
+} screen_vertex_t;
 
-void to_screen(const clip_polygon_t *poly, int image_width, int image_height, int2 origin,
-                      screen_polygon_t *out)
+screen_vertex_t to_screen(float4 c, int image_width, int image_height, int2 origin)
 {
-    for (int k = 0; k < poly->count; ++k) {
-        float4 c = poly->pos[k];
-        float inv_w = 1.0f / c.w;
-        float xs = (c.x * inv_w + 1.0f) * (0.5f * image_width);
-        float ys = (1.0f - c.y * inv_w) * (0.5f * image_height);   /* NDC y = +1 is the top row */
-        out->x[k] = convert_long_rte(xs * SUBPIXEL) - 256L * origin.x;
-        out->y[k] = convert_long_rte(ys * SUBPIXEL) - 256L * origin.y;
-        out->z[k] = 0.5f * (c.z * inv_w + 1.0f);
-        out->inv_w[k] = inv_w;
-    }
+    screen_vertex_t s;
+    s.inv_w = 1.0f / c.w;
+    float xs = (c.x * s.inv_w + 1.0f) * (0.5f * image_width);
+    float ys = (1.0f - c.y * s.inv_w) * (0.5f * image_height);   /* NDC y = +1 is the top row */
+    s.x = convert_int_rte(xs * SUBPIXEL) - 256 * origin.x;
+    s.y = convert_int_rte(ys * SUBPIXEL) - 256 * origin.y;
+    s.z = 0.5f * (c.z * s.inv_w + 1.0f);
+    return s;
 }
 
-/* Twice the signed area of fan piece (0, a, b), y down: below 2^61 inside the guard band */
-long fan_area2(const screen_polygon_t *s, int a, int b)
+/* Twice the signed area of (a, b, c), y down: below 2^61 inside the guard band */
+long area2(screen_vertex_t a, screen_vertex_t b, screen_vertex_t c)
 {
-    return (s->x[a] - s->x[0]) * (s->y[b] - s->y[0]) - (s->x[b] - s->x[0]) * (s->y[a] - s->y[0]);
+    return (long)(b.x - a.x) * (c.y - a.y) - (long)(c.x - a.x) * (b.y - a.y);
 }
 
-/* Fan piece (0, a, b) as the raster stage wants it: positive area, so a front face swaps its last two. Its
- * vertices' barycentrics go to *bary where clipping made it. */
-raster_tri_t make_raster_tri(const clip_polygon_t *poly, const screen_polygon_t *s, int a, int b, int tri,
-                             piece_bary_t *bary)
+/* Screen triangle (a, b, c), of positive area, as the raster stage wants it; piece is its RT_PIECE */
+raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex_t c, int tri, int piece)
 {
-    int swapped = fan_area2(s, a, b) < 0;
-    if (swapped) {
-        int t = a;
-        a = b;
-        b = t;
-    }
-    /* a + b: distinct for each piece of the fan (a = k, b = k + 1 in either order), and above 0 */
-    int piece = poly->clipped ? a + b : -swapped;
     raster_tri_t rt;
-    rt.x = (int4)((int)s->x[0], (int)s->x[a], (int)s->x[b], tri);
-    rt.y = (int4)((int)s->y[0], (int)s->y[a], (int)s->y[b], piece);
-    rt.z = (float4)(s->z[0], s->z[a], s->z[b], 0.0f);
-    rt.inv_w = (float4)(s->inv_w[0], s->inv_w[a], s->inv_w[b], 0.0f);
-    bary->vertex[0] = poly->bary[0];
-    bary->vertex[1] = poly->bary[a];
-    bary->vertex[2] = poly->bary[b];
+    rt.x = (int4)(a.x, b.x, c.x, tri);
+    rt.y = (int4)(a.y, b.y, c.y, piece);
+    rt.z = (float4)(a.z, b.z, c.z, 0.0f);
+    rt.inv_w = (float4)(a.inv_w, b.inv_w, c.inv_w, 0.0f);
     return rt;
+}
+
+/* The frame's screen triangles, and where setup puts them */
+typedef struct {
+    int n_tris;                           /* slots [0, n_tris): the triangles' own */
+    __global raster_tri_t *raster_tris;   /* then the overflow, for clipped fans' further pieces */
+    __global volatile int *overflow_count;
+    int overflow_capacity;
+    int width, height, tiles_x;           /* the drawn region and its tiles */
+    __global volatile int *tile_counters; /* triangles per tile */
+} screen_tris_t;
+
+/* Stores rt at `slot`, or in the overflow area when slot < 0, and counts it in the tiles it may cover. Returns
+ * the slot used, or -1 where there is nothing to draw: no pixel centre of the region in its bounding box, or an
+ * overflow past its capacity (the host sees the count pass it, grows the area and redoes the frame). */
+ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_tris_t *out)
+{
+    int4 pixels = covered_pixel_range(bounding_box(rt), out->width, out->height);
+    if (pixels.x > pixels.z || pixels.y > pixels.w)
+        return -1;
+    if (slot < 0) {
+        int extra = atomic_inc(out->overflow_count);
+        if (extra >= out->overflow_capacity)
+            return -1;
+        slot = out->n_tris + extra;
+    }
+    out->raster_tris[slot] = *rt;
+    bin_triangle(rt, pixels, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
+    return slot;
+}
+
+#ifdef CULL_BACK
+#define CULLED(area2) ((area2) > 0)     /* clockwise on screen: a back face */
+#else
+#define CULLED(area2) 0
+#endif
+
+/* Triangle t, inside every clipping plane: one screen triangle, its vertices in registers. Returns whether it is
+ * drawn. */
+ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, int image_width, int image_height, int2 origin,
+                 const screen_tris_t *out)
+{
+    screen_vertex_t v0 = to_screen(c[0], image_width, image_height, origin);
+    screen_vertex_t v1 = to_screen(c[1], image_width, image_height, origin);
+    screen_vertex_t v2 = to_screen(c[2], image_width, image_height, origin);
+    /* in y-down coordinates a counter-clockwise (front) face has negative area */
+    long area = area2(v0, v1, v2);
+    if (area == 0 || CULLED(area))
+        return 0;
+    /* a front face swaps its last two vertices, which RT_PIECE -1 records for the raster stage's barycentrics */
+    raster_tri_t rt = area < 0 ? make_raster_tri(v0, v2, v1, t, -1) : make_raster_tri(v0, v1, v2, t, 0);
+    return put_screen_tri(&rt, t, out) >= 0;
+}
+
+/* Triangle t, crossing a clipping plane: its clipped polygon's fan. The first piece takes the triangle's slot, the
+ * rest go to the overflow area, each with its vertices' barycentrics. Returns whether any piece is drawn. */
+int set_up_clipped(const float4 c[3], int t, int image_width, int image_height, int2 origin, float guard_x,
+                   float guard_y, const screen_tris_t *out, __global piece_bary_t *piece_barys)
+{
+    clip_polygon_t poly;
+    clip_triangle(c, guard_x, guard_y, &poly);
+    if (poly.count < 3)
+        return 0;
+    screen_vertex_t screen[CLIP_MAX_VERTICES];
+    for (int k = 0; k < poly.count; ++k)
+        screen[k] = to_screen(poly.pos[k], image_width, image_height, origin);
+    /* facing is the whole polygon's */
+    long area = 0;
+    for (int k = 1; k + 1 < poly.count; ++k)
+        area += area2(screen[0], screen[k], screen[k + 1]);
+    if (area == 0 || CULLED(area))
+        return 0;
+    int slot = t;
+    for (int k = 1; k + 1 < poly.count; ++k) {
+        long piece = area2(screen[0], screen[k], screen[k + 1]);
+        /* a piece of zero area covers nothing; one folded over by snapping (its orientation against the
+         * polygon's) would cover pixels twice */
+        if (piece == 0 || (piece > 0) != (area > 0))
+            continue;
+        int a = piece > 0 ? k : k + 1, b = piece > 0 ? k + 1 : k;
+        /* a + b: distinct for each piece of the fan, and above 0 */
+        raster_tri_t rt = make_raster_tri(screen[0], screen[a], screen[b], t, a + b);
+        int used = put_screen_tri(&rt, slot, out);
+        if (used < 0)
+            continue;
+        piece_barys[used].vertex[0] = poly.bary[0];
+        piece_barys[used].vertex[1] = poly.bary[a];
+        piece_barys[used].vertex[2] = poly.bary[b];
+        slot = -1;
+    }
+    return slot < 0;
 }
 
 __kernel void setup_triangles(int n_tris,
@@ -95,49 +172,11 @@ __kernel void setup_triangles(int n_tris,
     float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
     if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
         return;             /* wholly beyond the far plane */
-    clip_polygon_t poly;
-    clip_triangle(c, guard_x, guard_y, &poly);
-    if (poly.count < 3)
-        return;
-    screen_polygon_t screen;
-    to_screen(&poly, image_width, image_height, origin, &screen);
-
-    /* facing is the whole polygon's: in y-down coordinates a counter-clockwise (front) face has negative area */
-    long area2 = 0;
-    for (int k = 1; k + 1 < poly.count; ++k)
-        area2 += fan_area2(&screen, k, k + 1);
-    if (area2 == 0)
-        return;             /* zero area on screen: no pixel */
-#ifdef CULL_BACK
-    if (area2 > 0)
-        return;             /* clockwise on screen: a back face */
-#endif
-
-    /* the fan's first triangle takes this triangle's slot, the rest go to the overflow area */
-    int slot = t;
-    for (int k = 1; k + 1 < poly.count; ++k) {
-        long piece = fan_area2(&screen, k, k + 1);
-        /* a piece of zero area covers nothing; one folded over by snapping (its orientation against the
-         * polygon's) would cover pixels twice */
-        if (piece == 0 || (piece > 0) != (area2 > 0))
-            continue;
-        piece_bary_t bary;
-        raster_tri_t rt = make_raster_tri(&poly, &screen, k, k + 1, t, &bary);
-        int4 pixels = covered_pixel_range(bounding_box(&rt), width, height);
-        if (pixels.x > pixels.z || pixels.y > pixels.w)
-            continue;       /* no pixel centre of the region in its bounding box: nothing to bin or scan */
-        if (slot < 0) {
-            int extra = atomic_inc(overflow_count);
-            if (extra >= overflow_capacity)
-                continue;   /* the host sees the count pass the capacity, grows the area and redoes the frame */
-            slot = n_tris + extra;
-        }
-        raster_tris[slot] = rt;
-        if (poly.clipped)
-            piece_barys[slot] = bary;
-        bin_triangle(&rt, pixels, slot, tiles_x, 0, tile_counters, 0, 0);
-        slot = -1;
-    }
-    if (slot < 0)
+    screen_tris_t out = {n_tris, raster_tris, overflow_count, overflow_capacity, width, height, tiles_x,
+                         tile_counters};
+    int drawn = triangle_inside_all(c, guard_x, guard_y)
+                    ? set_up_whole(c, t, image_width, image_height, origin, &out)
+                    : set_up_clipped(c, t, image_width, image_height, origin, guard_x, guard_y, &out, piece_barys);
+    if (drawn)
         tri_normal_out[t].w = 1.0f;
 }

@@ -40,10 +40,14 @@ typedef struct {
 #ifdef OUTPUT_UCHAR
 typedef uchar channel;
 typedef WITH_LANES(uchar) channel_lanes;
-/* the PNG's 8-bit value: value * 255 rounded to nearest (even on ties), saturated; rint() rather than a
- * convert_*_sat_rte(), which PoCL emulates in about 25 instructions */
+/* the PNG's 8-bit value: value * 255 saturated, then rounded to nearest (even on ties) by adding 2^23, which
+ * leaves the integer in the float's low mantissa bits. PoCL emulates rint() and convert_*_sat_rte() in 10 to 25
+ * instructions; this is two. */
+#define ROUNDING_BIAS 0x1.0p23f
+#define ROUNDING_BIAS_BITS 0x4B000000
 #define CHANNEL_LANES(v) \
-    WITH_LANES(convert_uchar)(WITH_LANES(convert_int)(clamp(rint((v) * 255.0f), 0.0f, 255.0f)))
+    WITH_LANES(convert_uchar)(WITH_LANES(as_int)(clamp((v) * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - \
+                              ROUNDING_BIAS_BITS)
 #else
 typedef float channel;
 typedef WITH_LANES(float) channel_lanes;
@@ -106,9 +110,13 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 #endif
 #endif
 
-/* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background) at barycentrics b1[k], b2[k], and
- * stores them from pixel `first` on. */
-void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2_in[LANES],
+/* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background), and stores them from pixel `first`
+ * on. Gouraud and Phong take the pixels' perspective-correct barycentrics undivided, b1 = b1_sum[k] / weight[k]
+ * and b2 likewise: dividing here does it once a pixel, not once for every triangle that meets the pixel's row. */
+void shade_pixels(const int tri[LANES],
+#ifndef METHOD_FLAT
+                  const float b1_sum[LANES], const float b2_sum[LANES], const float weight[LANES],
+#endif
                   const shading_inputs_t *in, __global channel *image, int first)
 {
     int_lanes tri_lanes = WITH_LANES(vload)(0, tri);
@@ -116,7 +124,9 @@ void shade_pixels(const int tri[LANES], const float b1_in[LANES], const float b2
     vec3_lanes color = uniform3(in->background);
     if (ANY(drawn)) {
 #ifndef METHOD_FLAT
-        real_lanes b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b1_in)), b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b2_in));
+        float_lanes w = WITH_LANES(vload)(0, weight);
+        real_lanes b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b1_sum) / w);
+        real_lanes b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, b2_sum) / w);
         real_lanes b0 = 1 - b1 - b2;
 #endif
 #ifdef METHOD_PHONG
