@@ -2,7 +2,7 @@
 most of a 1920x1080 frame with three lights, the same mesh subdivided to ~1M triangles, and the first frame.
 Each on the fastest OpenCL device (the default) and on PyPI's PoCL where both are present.
 
-    python bench/targets.py [--frames 10] [--out docs/performance/targets.md]
+    python bench/targets.py [--frames 10] [--rounds 3] [--out docs/performance/targets.md]
 
 The meshes are generated (a UV sphere, subdivided twice by trimesh), so the run needs no files.
 """
@@ -53,28 +53,33 @@ def first_frame_s(scene_path: Path, device: str) -> float:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--frames", type=int, default=10, help="frames per renderer and round (default 10)")
+    parser.add_argument("--rounds", type=int, default=3, help="turns each renderer takes (default 3)")
     parser.add_argument("--out", type=Path, help="also write the tables here (markdown)")
     args = parser.parse_args()
     devices = [info for info in list_devices() if not info.is_simulator]
     default = clshade.Renderer(clshade.default_scene(16, 16)).device.info
     others = [info for info in devices if info.index != default.index]
-    lines = [f"machine: {machine_description(default.label)}", ""]
+    lines = [f"machine: {machine_description(default.label)}",
+             f"times: medians of {args.rounds} rounds x {args.frames} frames, clshade and llvmpipe taking turns; "
+             f"per round: the range of the rounds' own ratios", ""]
     with tempfile.TemporaryDirectory() as folder:
         runs = [("built-in, 640x480", None)] + target_scenes(Path(folder))
         for info in [default] + others:
-            lines += [f"### {info.label}", "", "| scene | method | clshade ms | llvmpipe ms | ratio | SSIM |",
-                      "| --- | --- | ---: | ---: | ---: | ---: |"]
+            lines += [f"### {info.label}", "",
+                      "| scene | method | clshade ms | llvmpipe ms | ratio | per round | SSIM |",
+                      "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
             for label, scene_path in runs:
                 try:
                     result = compare_with_peer(scene_path, frames=args.frames, device=str(info.index),
-                                               methods="flat,gouraud,phong")
+                                               methods="flat,gouraud,phong", rounds=args.rounds)
                 except PeerUnavailable as reason:
                     print(f"targets: the OpenGL peer is unavailable: {reason}", file=sys.stderr)
                     return 2
                 for row in result["rows"]:
                     lines.append(f"| {label} | {row['method']} | {row['clshade_ms']:.1f} | {row['llvmpipe_ms']:.1f} "
-                                 f"| {row['ratio']:.2f} | {row['ssim']:.4f} |")
+                                 f"| {row['ratio']:.2f} | {min(row['round_ratios']):.2f}-"
+                                 f"{max(row['round_ratios']):.2f} | {row['ssim']:.4f} |")
                 print("\n".join(lines[-3:]), flush=True)
             first = first_frame_s(runs[1][1], str(info.index))
             lines += ["", f"first frame ({runs[1][0]}, Renderer(scene) to the first image, PoCL cache warm): "

@@ -301,18 +301,19 @@ class Renderer:
             self._bin(variant)
             self._raster(raster_options, image_buffer, pitch)
             queue, n_tiles = self.device.queue, self.tiles_x * self.tiles_y
-            cl.enqueue_copy(queue, overflow, self._overflow_count, is_blocking=False)
-            cl.enqueue_copy(queue, tile_entries, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False)
             result = np.empty(shape, dtype=dtype)
-            # blocking: the in-order queue has run everything before it
+            # the image first, then the counts, none blocking: the host wakes once, when the in-order queue has
+            # run everything (waking for the counts before the image's copy cost 0.25 ms of every frame)
             if pitch == self.width:
-                self._record("readback", cl.enqueue_copy(queue, result, image_buffer))
+                self._record("readback", cl.enqueue_copy(queue, result, image_buffer, is_blocking=False))
             else:
                 row_bytes = result.nbytes // self.height
                 self._record("readback", cl.enqueue_copy(
                     queue, result, image_buffer, buffer_origin=(0, 0), host_origin=(0, 0),
                     region=(row_bytes, self.height), buffer_pitches=(row_bytes // self.width * pitch,),
-                    host_pitches=(row_bytes,)))
+                    host_pitches=(row_bytes,), is_blocking=False))
+            cl.enqueue_copy(queue, overflow, self._overflow_count, is_blocking=False)
+            cl.enqueue_copy(queue, tile_entries, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False).wait()
             if overflow[0] <= self._overflow_capacity and tile_entries[0] <= self._tile_list_capacity:
                 return result
             if tile_entries[0] == np.iinfo(np.int32).max:
