@@ -332,6 +332,7 @@ class Renderer:
         self._overflow_capacity = overflow_capacity
         slots = self.n_tris + overflow_capacity
         self._raster_tris = self._empty(layout.raster_tri_dtype.itemsize * slots)
+        self._slot_words = self._empty(4 * slots)
         self._piece_barys = self._empty(layout.piece_bary_dtype.itemsize * slots)
 
     def _size_tile_lists(self, capacity: int) -> None:
@@ -388,7 +389,8 @@ class Renderer:
                                      self._clip, self._face_normals, self._xforms, np.int32(out.width),
                                      np.int32(out.height), self._origin, np.int32(self.width),
                                      np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x),
-                                     np.float32(guard_y), self._raster_tris, self._piece_barys, self._overflow_count,
+                                     np.float32(guard_y), self._raster_tris, self._slot_words, self._piece_barys,
+                                     self._overflow_count,
                                      np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals))
         if variant.method == "flat":
             self._light(variant, "light_triangles", self.n_tris, self._faces, self._world, self._tri_normals,
@@ -402,7 +404,7 @@ class Renderer:
         n_tiles = self.tiles_x * self.tiles_y
         self._record("bin", scan(queue, (1,), (1,), np.int32(n_tiles), self._tile_counters, self._tile_offsets))
         self._record("bin", kernel(queue, (_padded(self.n_tris + self._overflow_capacity),), (GROUP,),
-                                   self._raster_tris, np.int32(self.n_tris), self._overflow_count,
+                                   self._raster_tris, self._slot_words, np.int32(self.n_tris), self._overflow_count,
                                    np.int32(self._overflow_capacity), np.int32(self.width), np.int32(self.height),
                                    np.int32(self.tiles_x), self._tile_counters, self._tile_lists,
                                    np.int32(self._tile_list_capacity)))

@@ -5,6 +5,7 @@
 #include "bin.h"
 
 __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
+                            __global const int *slot_words,       /* setup's word per slot (bin.h) */
                             int n_tris,                           /* slots [0, n_tris), then the overflow's */
                             __global const int *overflow_count, int overflow_capacity,
                             int width, int height, int tiles_x,
@@ -12,11 +13,16 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
                             __global int *tile_lists, int tile_list_capacity)
 {
     int s = get_global_id(0);
-    if (s >= n_tris + min(*overflow_count, overflow_capacity) || RT_TRI(raster_tris[s]) < 0)
+    if (s >= n_tris + min(*overflow_count, overflow_capacity))
         return;
-    raster_tri_t rt = raster_tris[s];
-    bin_triangle(&rt, covered_pixel_range(bounding_box(&rt), width, height), s, tiles_x, 1, tile_counters,
-                 tile_lists, tile_list_capacity);
+    int word = slot_words[s];
+    if (word >= 0) {
+        bin_in_block(word, s, tiles_x, 1, tile_counters, tile_lists, tile_list_capacity);
+    } else if (word == SLOT_MANY_TILES) {
+        raster_tri_t rt = raster_tris[s];
+        bin_in_tiles(&rt, covered_pixel_range(bounding_box(&rt), width, height), s, tiles_x, 1, tile_counters,
+                     tile_lists, tile_list_capacity);
+    }
 }
 
 /* Offsets from counts, in one work-item: a few thousand tiles, in order, so the lists are the same every frame.

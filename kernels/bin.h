@@ -7,6 +7,25 @@
 
 #include "raster_tri.h"
 
+/* Setup's word per screen-triangle slot, for the bin stage: the tiles the slot's triangle may cover where they
+ * lie in one 2 x 2 block (as most of a dense mesh's do: one tile, or two or four around a tile corner), so that
+ * binning reads 4 bytes rather than the 64-byte record; or one of these. */
+#define SLOT_EMPTY (-1)        /* no screen triangle in the slot */
+#define SLOT_MANY_TILES (-2)   /* its box spans more than 2 x 2 tiles: the bin stage tests them on the record */
+/* A block's word: bit k of the mask is the tile (first + k % 2, first + k / 2 rows down); the first tile's index
+ * is below 2^24 (images have at most 2^26 pixels) */
+#define BLOCK_MASK_SHIFT 24
+
+/* Counts the slot in the tile (write_lists = 0), or lists it there (1): the count's tile_counters are the
+ * tiles' sizes, the write's their next free entries. */
+void bin_in_tile(int tile, int slot, int write_lists, __global volatile int *tile_counters,
+                 __global int *tile_lists, int tile_list_capacity)
+{
+    int entry = atomic_inc(&tile_counters[tile]);
+    if (write_lists && entry < tile_list_capacity)   /* past it, the host draws the frame again with more */
+        tile_lists[entry] = slot;
+}
+
 /* Can the tile's pixel centres [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
  * E is largest; E is linear, so if it is negative there it is negative on the whole tile. */
 int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
@@ -16,39 +35,55 @@ int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
     return edge_value(e, px, py) + e->bias >= 0;
 }
 
-/* Counts the screen triangle in each tile it may cover (write_lists = 0), or lists its slot there (1): the
- * count's tile_counters are the tiles' sizes, the write's their next free entries. pixels: its
- * covered_pixel_range(), not empty (setup makes no screen triangle of an empty one). */
-void bin_triangle(const raster_tri_t *rt, int4 pixels, int slot, int tiles_x, int write_lists,
+int tile_touches_triangle(const edge_t e[3], int tx, int ty)
+{
+    long x0 = PIXEL_CENTER(tx * TILE_W), x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);
+    long y0 = PIXEL_CENTER(ty * TILE_H), y1 = PIXEL_CENTER(ty * TILE_H + TILE_H - 1);
+    return tile_touches_edge(&e[0], x0, y0, x1, y1) && tile_touches_edge(&e[1], x0, y0, x1, y1) &&
+           tile_touches_edge(&e[2], x0, y0, x1, y1);
+}
+
+/* The slot word of a screen triangle whose pixel range (covered_pixel_range(), not empty) this is. A range inside
+ * one tile needs no edge tests: the raster stage's are exact. */
+int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
+{
+    int tx = pixels.x / TILE_W, ty = pixels.y / TILE_H;
+    int wide = pixels.z / TILE_W - tx, tall = pixels.w / TILE_H - ty;
+    if (wide > 1 || tall > 1)
+        return SLOT_MANY_TILES;
+    int mask = 1;
+    if (wide || tall) {
+        edge_t e[3];
+        triangle_edges(rt, e);
+        mask = 0;
+        for (int k = 0; k < 4; ++k)
+            if (k % 2 <= wide && k / 2 <= tall && tile_touches_triangle(e, tx + k % 2, ty + k / 2))
+                mask |= 1 << k;
+    }
+    return mask << BLOCK_MASK_SHIFT | (ty * tiles_x + tx);
+}
+
+/* bin_in_tile() for each tile of a block word */
+void bin_in_block(int word, int slot, int tiles_x, int write_lists, __global volatile int *tile_counters,
+                  __global int *tile_lists, int tile_list_capacity)
+{
+    int first = word & ((1 << BLOCK_MASK_SHIFT) - 1), mask = word >> BLOCK_MASK_SHIFT;
+    for (int k = 0; k < 4; ++k)
+        if (mask & (1 << k))
+            bin_in_tile(first + k % 2 + k / 2 * tiles_x, slot, write_lists, tile_counters, tile_lists,
+                        tile_list_capacity);
+}
+
+/* bin_in_tile() for each tile of a larger pixel range that the screen triangle may cover */
+void bin_in_tiles(const raster_tri_t *rt, int4 pixels, int slot, int tiles_x, int write_lists,
                   __global volatile int *tile_counters, __global int *tile_lists, int tile_list_capacity)
 {
-    int tx_first = pixels.x / TILE_W, tx_last = pixels.z / TILE_W;
-    int ty_first = pixels.y / TILE_H, ty_last = pixels.w / TILE_H;
-    /* a bounding box inside one tile needs no edge tests: the raster stage's are exact (most triangles of a
-     * dense mesh are such) */
-    int one_tile = tx_first == tx_last && ty_first == ty_last;
     edge_t e[3];
-    if (!one_tile)
-        triangle_edges(rt, e);
-    for (int ty = ty_first; ty <= ty_last; ++ty) {
-        for (int tx = tx_first; tx <= tx_last; ++tx) {
-            long x0 = PIXEL_CENTER(tx * TILE_W), x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);
-            long y0 = PIXEL_CENTER(ty * TILE_H), y1 = PIXEL_CENTER(ty * TILE_H + TILE_H - 1);
-            int touches = one_tile || (tile_touches_edge(&e[0], x0, y0, x1, y1) &&
-                                       tile_touches_edge(&e[1], x0, y0, x1, y1) &&
-                                       tile_touches_edge(&e[2], x0, y0, x1, y1));
-            if (!touches)
-                continue;
-            int tile = ty * tiles_x + tx;
-            if (write_lists) {
-                int entry = atomic_inc(&tile_counters[tile]);
-                if (entry < tile_list_capacity)   /* past it, the host draws the frame again with more */
-                    tile_lists[entry] = slot;
-            } else {
-                atomic_inc(&tile_counters[tile]);
-            }
-        }
-    }
+    triangle_edges(rt, e);
+    for (int ty = pixels.y / TILE_H; ty <= pixels.w / TILE_H; ++ty)
+        for (int tx = pixels.x / TILE_W; tx <= pixels.z / TILE_W; ++tx)
+            if (tile_touches_triangle(e, tx, ty))
+                bin_in_tile(ty * tiles_x + tx, slot, write_lists, tile_counters, tile_lists, tile_list_capacity);
 }
 
 #endif

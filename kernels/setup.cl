@@ -4,27 +4,35 @@
  * Build options: CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
 #include "hints.h"
 #include "precision.h"
+#include "rounding.h"
 #include "clip.h"
 #include "bin.h"
 
 #define SUBPIXEL 256.0f   /* the contract allows snapping to a grid no coarser than 1/256 pixel */
 
-/* A vertex on the 1/256-pixel grid of the drawn region: the image, or a crop of it whose top-left pixel is
- * `origin` (the same grid shifted by whole pixels, so a crop's pixels are the full image's bits). Inside the
- * guard band |x|, |y| < 2^29. */
+/* Where clip space lands: the image's size, the top-left pixel of the drawn region (the image, or a crop of it:
+ * the same grid shifted by whole pixels, so a crop's pixels are the full image's bits), and the guard band's
+ * half-widths in NDC. */
+typedef struct {
+    int image_width, image_height;
+    int2 origin;
+    float guard_x, guard_y;
+} viewport_t;
+
+/* A vertex on the 1/256-pixel grid of the drawn region; inside the guard band |x|, |y| < 2^29. */
 typedef struct {
     int x, y;
     float z, inv_w;
 } screen_vertex_t;
 
-screen_vertex_t to_screen(float4 c, int image_width, int image_height, int2 origin)
+screen_vertex_t to_screen(float4 c, const viewport_t *view)
 {
     screen_vertex_t s;
     s.inv_w = 1.0f / c.w;
-    float xs = (c.x * s.inv_w + 1.0f) * (0.5f * image_width);
-    float ys = (1.0f - c.y * s.inv_w) * (0.5f * image_height);   /* NDC y = +1 is the top row */
-    s.x = convert_int_rte(xs * SUBPIXEL) - 256 * origin.x;
-    s.y = convert_int_rte(ys * SUBPIXEL) - 256 * origin.y;
+    float xs = (c.x * s.inv_w + 1.0f) * (0.5f * view->image_width);
+    float ys = (1.0f - c.y * s.inv_w) * (0.5f * view->image_height);   /* NDC y = +1 is the top row */
+    s.x = round_to_int(xs * SUBPIXEL) - 256 * view->origin.x;
+    s.y = round_to_int(ys * SUBPIXEL) - 256 * view->origin.y;
     s.z = 0.5f * (c.z * s.inv_w + 1.0f);
     return s;
 }
@@ -50,6 +58,7 @@ raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex
 typedef struct {
     int n_tris;                           /* slots [0, n_tris): the triangles' own */
     __global raster_tri_t *raster_tris;   /* then the overflow, for clipped fans' further pieces */
+    __global int *slot_words;             /* per slot, for the bin stage: see SLOT_EMPTY in bin.h */
     __global volatile int *overflow_count;
     int overflow_capacity;
     int width, height, tiles_x;           /* the drawn region and its tiles */
@@ -70,8 +79,13 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
             return -1;
         slot = out->n_tris + extra;
     }
+    int word = slot_word(rt, pixels, out->tiles_x);
+    if (word == SLOT_MANY_TILES)
+        bin_in_tiles(rt, pixels, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
+    else
+        bin_in_block(word, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
     out->raster_tris[slot] = *rt;
-    bin_triangle(rt, pixels, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
+    out->slot_words[slot] = word;
     return slot;
 }
 
@@ -83,12 +97,9 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
 
 /* Triangle t, inside every clipping plane: one screen triangle, its vertices in registers. Returns whether it is
  * drawn. */
-ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, int image_width, int image_height, int2 origin,
-                 const screen_tris_t *out)
+ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out)
 {
-    screen_vertex_t v0 = to_screen(c[0], image_width, image_height, origin);
-    screen_vertex_t v1 = to_screen(c[1], image_width, image_height, origin);
-    screen_vertex_t v2 = to_screen(c[2], image_width, image_height, origin);
+    screen_vertex_t v0 = to_screen(c[0], view), v1 = to_screen(c[1], view), v2 = to_screen(c[2], view);
     /* in y-down coordinates a counter-clockwise (front) face has negative area */
     long area = area2(v0, v1, v2);
     if (area == 0 || CULLED(area))
@@ -100,16 +111,16 @@ ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, int image_width, int im
 
 /* Triangle t, crossing a clipping plane: its clipped polygon's fan. The first piece takes the triangle's slot, the
  * rest go to the overflow area, each with its vertices' barycentrics. Returns whether any piece is drawn. */
-int set_up_clipped(const float4 c[3], int t, int image_width, int image_height, int2 origin, float guard_x,
-                   float guard_y, const screen_tris_t *out, __global piece_bary_t *piece_barys)
+int set_up_clipped(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out,
+                   __global piece_bary_t *piece_barys)
 {
     clip_polygon_t poly;
-    clip_triangle(c, guard_x, guard_y, &poly);
+    clip_triangle(c, view->guard_x, view->guard_y, &poly);
     if (poly.count < 3)
         return 0;
     screen_vertex_t screen[CLIP_MAX_VERTICES];
     for (int k = 0; k < poly.count; ++k)
-        screen[k] = to_screen(poly.pos[k], image_width, image_height, origin);
+        screen[k] = to_screen(poly.pos[k], view);
     /* facing is the whole polygon's */
     long area = 0;
     for (int k = 1; k + 1 < poly.count; ++k)
@@ -137,6 +148,16 @@ int set_up_clipped(const float4 c[3], int t, int image_width, int image_height, 
     return slot < 0;
 }
 
+/* Triangle t's screen triangles (c: its vertices in clip space); returns whether any is drawn. */
+ALWAYS_INLINE int set_up_screen_tris(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out,
+                                     __global piece_bary_t *piece_barys)
+{
+    if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
+        return 0;           /* wholly beyond the far plane */
+    return triangle_inside_all(c, view->guard_x, view->guard_y) ? set_up_whole(c, t, view, out)
+                                                                 : set_up_clipped(c, t, view, out, piece_barys);
+}
+
 __kernel void setup_triangles(int n_tris,
                               __global const int4 *faces,            /* vertex indices, .w = mesh index */
                               __global const float4 *clip,
@@ -146,6 +167,7 @@ __kernel void setup_triangles(int n_tris,
                               int width, int height, int tiles_x,    /* the drawn region and its tiles */
                               float guard_x, float guard_y,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
+                              __global int *slot_words,              /* the same slots' (bin.h) */
                               __global piece_bary_t *piece_barys,    /* a clipped piece's, at its slot */
                               __global volatile int *overflow_count, int overflow_capacity,
                               __global volatile int *tile_counters,  /* triangles per tile */
@@ -157,26 +179,21 @@ __kernel void setup_triangles(int n_tris,
         return;
     int4 f = faces[t];
     __global const mesh_xform_t *xf = &xforms[f.w];
-    RT_TRI(raster_tris[t]) = -1;
-
     float4 n_obj = (float4)(face_normals[t].xyz, 0.0f);
     float3 n = (float3)(dot(xf->normal[0], n_obj), dot(xf->normal[1], n_obj), dot(xf->normal[2], n_obj));
     float n_len = LENGTH(n);
-    if (!(n_len > 0.0f)) {
-        tri_normal_out[t] = (float4)0.0f;
-        return;             /* zero area in space: covers no pixel */
+    int drawn = 0;
+    if (n_len > 0.0f) {     /* else zero area in space: it covers no pixel */
+        n /= n_len;
+        float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
+        viewport_t view = {image_width, image_height, origin, guard_x, guard_y};
+        screen_tris_t out = {n_tris, raster_tris, slot_words, overflow_count, overflow_capacity, width, height,
+                             tiles_x, tile_counters};
+        drawn = set_up_screen_tris(c, t, &view, &out, piece_barys);
+    } else {
+        n = (float3)0.0f;
     }
-    n /= n_len;
-    tri_normal_out[t] = (float4)(n, 0.0f);
-
-    float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
-    if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
-        return;             /* wholly beyond the far plane */
-    screen_tris_t out = {n_tris, raster_tris, overflow_count, overflow_capacity, width, height, tiles_x,
-                         tile_counters};
-    int drawn = triangle_inside_all(c, guard_x, guard_y)
-                    ? set_up_whole(c, t, image_width, image_height, origin, &out)
-                    : set_up_clipped(c, t, image_width, image_height, origin, guard_x, guard_y, &out, piece_barys);
-    if (drawn)
-        tri_normal_out[t].w = 1.0f;
+    if (!drawn)
+        slot_words[t] = SLOT_EMPTY;
+    tri_normal_out[t] = (float4)(n, drawn ? 1.0f : 0.0f);
 }

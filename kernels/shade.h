@@ -10,6 +10,7 @@
 #define CLSHADE_SHADE_H
 
 #include "lighting.h"
+#include "rounding.h"
 
 typedef WITH_LANES(float) float_lanes;
 #ifdef CLSHADE_FP64
@@ -40,14 +41,11 @@ typedef struct {
 #ifdef OUTPUT_UCHAR
 typedef uchar channel;
 typedef WITH_LANES(uchar) channel_lanes;
-/* the PNG's 8-bit value: value * 255 saturated, then rounded to nearest (even on ties) by adding 2^23, which
- * leaves the integer in the float's low mantissa bits. PoCL emulates rint() and convert_*_sat_rte() in 10 to 25
- * instructions; this is two. */
-#define ROUNDING_BIAS 0x1.0p23f
-#define ROUNDING_BIAS_BITS 0x4B000000
+/* the PNG's 8-bit value: value * 255 saturated, then rounded as rounding.h does (no sign to handle, and no value
+ * past 2^23) */
 #define CHANNEL_LANES(v) \
-    WITH_LANES(convert_uchar)(WITH_LANES(as_int)(clamp((v) * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - \
-                              ROUNDING_BIAS_BITS)
+    WITH_LANES(convert_uchar)(WITH_LANES(convert_int)((clamp((v) * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - \
+                                                      ROUNDING_BIAS))
 #else
 typedef float channel;
 typedef WITH_LANES(float) channel_lanes;
