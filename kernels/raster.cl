@@ -126,34 +126,56 @@ void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, in
     }
 }
 
-/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), lane by lane. */
+/* A chunk's 64-bit edge values, as two halves of four lanes: eight-lane long vectors (512 bits) break PyPI's
+ * PoCL 3.0 on CPUs without AVX-512 */
+typedef struct {
+    long4 lo, hi;
+} long_chunk;
+
+long_chunk add_long_chunk(long_chunk a, long b)
+{
+    long_chunk sum = {a.lo + b, a.hi + b};
+    return sum;
+}
+
+chunk_int covered_by_edge(long_chunk e, long bias)
+{
+    return (chunk_int)(convert_int4(e.lo + bias >= 0), convert_int4(e.hi + bias >= 0));
+}
+
+/* lane by lane: LLVM 14's x86 backend (PyPI's PoCL 3.0) fails on the vector conversion */
+chunk_float float_of_long_chunk(long_chunk e)
+{
+    return (chunk_float)((float)e.lo.s0, (float)e.lo.s1, (float)e.lo.s2, (float)e.lo.s3, (float)e.hi.s0,
+                         (float)e.hi.s1, (float)e.hi.s2, (float)e.hi.s3);
+}
+
+/* The edge's values at the chunk's eight pixel centres from (px, py) rightwards */
+long_chunk edge_chunk(const edge_t *e, long px, long py)
+{
+    long first = edge_value(e, px, py), step = 256 * e->dy;
+    long4 lane = (long4)(0, 1, 2, 3);
+    long_chunk values = {first - step * lane, first - step * (lane + 4)};
+    return values;
+}
+
+/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), in long lanes. */
 void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
                 int col_first, int col_last)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
         long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
-        long k0 = edge_value(&t->e[0], px, py), k1 = edge_value(&t->e[1], px, py), k2 = edge_value(&t->e[2], px, py);
+        long_chunk e0 = edge_chunk(&t->e[0], px, py), e1 = edge_chunk(&t->e[1], px, py);
+        long_chunk e2 = edge_chunk(&t->e[2], px, py);
         for (int row = row_first; row <= row_last; ++row) {
-            float f0[CHUNK], f1[CHUNK], f2[CHUNK];
-            int covered[CHUNK];
-            long e0 = k0, e1 = k1, e2 = k2;
-            int any_covered = 0;
-            for (int lane = 0; lane < CHUNK; ++lane) {
-                f0[lane] = (float)e0;
-                f1[lane] = (float)e1;
-                f2[lane] = (float)e2;
-                covered[lane] = e0 + t->e[0].bias >= 0 && e1 + t->e[1].bias >= 0 && e2 + t->e[2].bias >= 0 ? -1 : 0;
-                any_covered |= covered[lane];
-                e0 -= 256 * t->e[0].dy;
-                e1 -= 256 * t->e[1].dy;
-                e2 -= 256 * t->e[2].dy;
-            }
-            if (any_covered)
-                draw_chunk(tile, row - y_first, c, t, vload8(0, f0), vload8(0, f1), vload8(0, f2),
-                           vload8(0, covered));
-            k0 += 256 * t->e[0].dx;
-            k1 += 256 * t->e[1].dx;
-            k2 += 256 * t->e[2].dx;
+            chunk_int covered = covered_by_edge(e0, t->e[0].bias) & covered_by_edge(e1, t->e[1].bias) &
+                                covered_by_edge(e2, t->e[2].bias);
+            if (any_lane(covered))
+                draw_chunk(tile, row - y_first, c, t, float_of_long_chunk(e0), float_of_long_chunk(e1),
+                           float_of_long_chunk(e2), covered);
+            e0 = add_long_chunk(e0, 256 * t->e[0].dx);
+            e1 = add_long_chunk(e1, 256 * t->e[1].dx);
+            e2 = add_long_chunk(e2, 256 * t->e[2].dx);
         }
     }
 }
