@@ -5,6 +5,7 @@ buffer) and shade (its pixels), in one kernel -> readback.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
@@ -15,7 +16,7 @@ import pyopencl as cl
 import pyopencl.cltypes
 
 from clshade import layout
-from clshade.device import ComputeDevice, DeviceInfo, choose_device
+from clshade.device import PROGRAM_CACHE_SIZE, ComputeDevice, DeviceInfo, choose_device
 from clshade.errors import DeviceError, UsageError
 from clshade.meshes import used_bounds
 from clshade.scene import Camera, Light, Scene
@@ -53,6 +54,13 @@ def _float4(rows: np.ndarray, w: float = 0.0) -> np.ndarray:
     return out
 
 
+def _same_arguments(new: tuple, old: tuple) -> bool:
+    """Whether kernel arguments `new` are those already set: the same buffers (by identity), equal scalars."""
+    return len(new) == len(old) and all(
+        a is b or (not isinstance(a, cl.MemoryObjectHolder) and type(a) is type(b) and bool(a == b))
+        for a, b in zip(new, old))
+
+
 @contextmanager
 def _device_errors(renderer: "Renderer") -> Iterator[None]:
     """What the OpenCL runtime refuses during a frame (out of resources, say) as one DeviceError line."""
@@ -85,6 +93,7 @@ class Renderer:
         self.n_vertices = sum(len(mesh.positions) for mesh in self.scene.meshes)
         self.n_tris = sum(len(mesh.faces) for mesh in self.scene.meshes)
         self._timeline: list[tuple[str, cl.Event]] = []
+        self._kernels: OrderedDict[tuple[str, str, tuple[str, ...]], tuple[cl.Kernel, tuple]] = OrderedDict()
         self._size_frame(crop)
         self._upload_meshes()
         self._upload_view()
@@ -282,6 +291,22 @@ class Renderer:
             times[stage] = times.get(stage, 0.0) + (event.profile.end - event.profile.start) * 1e-6
         return times
 
+    def _launch(self, stage: str, source: str, name: str, options: Sequence[str], global_size: int,
+                local_size: int, *args: object) -> None:
+        """Enqueues kernel `name` of `source` built with `options`. The Renderer launches kernels of its own, made
+        from the device's built programs: a pyopencl kernel keeps its arguments, and setting them costs about
+        4 us each (setup's twenty, 80 us of every frame), so they are set again only where one has changed."""
+        key = (source, name, tuple(options))
+        kernel, last_args = self._kernels.pop(key, (None, ()))
+        if kernel is None:
+            kernel = cl.Kernel(self.device.kernel(source, name, options).program, name)
+        if not _same_arguments(args, last_args):
+            kernel.set_args(*args)
+        self._kernels[key] = (kernel, args)
+        if len(self._kernels) > PROGRAM_CACHE_SIZE:
+            self._kernels.popitem(last=False)
+        self._record(stage, cl.enqueue_nd_range_kernel(self.device.queue, kernel, (global_size,), (local_size,)))
+
     def _record(self, stage: str, event: cl.Event) -> None:
         if self.device.profile:
             self._timeline.append((stage, event))
@@ -349,21 +374,19 @@ class Renderer:
 
     def _raster(self, raster_options: list[str], image_buffer: cl.Buffer, pitch: int) -> None:
         """Rasterization and shading, tile by tile, into the image (or a debug output)."""
-        raster = self.device.kernel("raster.cl", "rasterize_tiles", raster_options)
         n_tiles = self.tiles_x * self.tiles_y
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
-        self._record("raster+shade", raster(
-            self.device.queue, (_padded(n_tiles, RASTER_GROUP),), (RASTER_GROUP,), self._raster_tris,
-            self._piece_barys, self._tile_offsets, self._tile_lists, np.int32(self._tile_list_capacity),
-            np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces,
-            self._world, self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
-            np.int32(self.n_lights), background, image_buffer, np.int32(pitch)))
+        self._launch("raster+shade", "raster.cl", "rasterize_tiles", raster_options, _padded(n_tiles, RASTER_GROUP),
+                     RASTER_GROUP, self._raster_tris, self._piece_barys, self._tile_offsets, self._tile_lists,
+                     np.int32(self._tile_list_capacity), np.int32(self.width), np.int32(self.height),
+                     np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world, self._normals, self._colors,
+                     self._tri_normals, self._tri_colors, self._materials, self._lights, np.int32(self.n_lights),
+                     background, image_buffer, np.int32(pitch))
 
     def _transform(self, variant: Variant) -> None:
-        kernel = self.device.kernel("transform.cl", "transform_vertices", variant.transform_options())
-        self._record("transform", kernel(self.device.queue, (_padded(self.n_vertices),), (GROUP,),
-                                         np.int32(self.n_vertices), self._positions, self._normals_in,
-                                         self._vertex_mesh, self._xforms, self._clip, self._world, self._normals))
+        self._launch("transform", "transform.cl", "transform_vertices", variant.transform_options(),
+                     _padded(self.n_vertices), GROUP, np.int32(self.n_vertices), self._positions, self._normals_in,
+                     self._vertex_mesh, self._xforms, self._clip, self._world, self._normals)
         if variant.method == "gouraud":
             self._light(variant, "light_vertices", self.n_vertices, self._world, self._normals, self._vertex_mesh,
                         self._colors)
@@ -371,40 +394,35 @@ class Renderer:
     def _light(self, variant: Variant, name: str, n_points: int, *buffers: cl.Buffer) -> None:
         """light.cl's kernel `name` over n_points, shade_lanes of them per work-item: the point buffers, the
         materials and lights, then the colour buffer (buffers[-1])."""
-        kernel = self.device.kernel("light.cl", name, variant.light_options())
         work_items = -(-n_points // variant.shade_lanes)
-        self._record("light", kernel(self.device.queue, (_padded(work_items),), (GROUP,), np.int32(n_points),
-                                     *buffers[:-1], self._materials, self._lights, np.int32(self.n_lights),
-                                     buffers[-1]))
+        self._launch("light", "light.cl", name, variant.light_options(), _padded(work_items), GROUP,
+                     np.int32(n_points), *buffers[:-1], self._materials, self._lights, np.int32(self.n_lights),
+                     buffers[-1])
 
     def _setup(self, variant: Variant) -> None:
         """Triangle setup, which also counts each screen triangle in the tiles it may cover."""
-        kernel = self.device.kernel("setup.cl", "setup_triangles", variant.setup_options())
         queue = self.device.queue
         out = self.scene.output
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
         cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
         cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * self.tiles_x * self.tiles_y)
-        self._record("setup", kernel(queue, (_padded(self.n_tris),), (GROUP,), np.int32(self.n_tris), self._faces,
-                                     self._clip, self._face_normals, self._xforms, np.int32(out.width),
-                                     np.int32(out.height), self._origin, np.int32(self.width),
-                                     np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x),
-                                     np.float32(guard_y), self._raster_tris, self._slot_words, self._piece_barys,
-                                     self._overflow_count,
-                                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals))
+        self._launch("setup", "setup.cl", "setup_triangles", variant.setup_options(), _padded(self.n_tris), GROUP,
+                     np.int32(self.n_tris), self._faces, self._clip, self._face_normals, self._xforms,
+                     np.int32(out.width), np.int32(out.height), self._origin, np.int32(self.width),
+                     np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x), np.float32(guard_y),
+                     self._raster_tris, self._slot_words, self._piece_barys, self._overflow_count,
+                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals)
         if variant.method == "flat":
             self._light(variant, "light_triangles", self.n_tris, self._faces, self._world, self._tri_normals,
                         self._tri_colors)
 
     def _bin(self, variant: Variant) -> None:
         """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""
-        kernel = self.device.kernel("bin.cl", "bin_triangles", variant.bin_options())
-        scan = self.device.kernel("bin.cl", "scan_tile_counts", variant.bin_options())
-        queue = self.device.queue
         n_tiles = self.tiles_x * self.tiles_y
-        self._record("bin", scan(queue, (1,), (1,), np.int32(n_tiles), self._tile_counters, self._tile_offsets))
-        self._record("bin", kernel(queue, (_padded(self.n_tris + self._overflow_capacity),), (GROUP,),
-                                   self._raster_tris, self._slot_words, np.int32(self.n_tris), self._overflow_count,
-                                   np.int32(self._overflow_capacity), np.int32(self.width), np.int32(self.height),
-                                   np.int32(self.tiles_x), self._tile_counters, self._tile_lists,
-                                   np.int32(self._tile_list_capacity)))
+        self._launch("bin", "bin.cl", "scan_tile_counts", variant.bin_options(), 1, 1, np.int32(n_tiles),
+                     self._tile_counters, self._tile_offsets)
+        self._launch("bin", "bin.cl", "bin_triangles", variant.bin_options(),
+                     _padded(self.n_tris + self._overflow_capacity), GROUP, self._raster_tris, self._slot_words,
+                     np.int32(self.n_tris), self._overflow_count, np.int32(self._overflow_capacity),
+                     np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x), self._tile_counters,
+                     self._tile_lists, np.int32(self._tile_list_capacity))

@@ -6,6 +6,7 @@ import pytest
 
 import clshade
 from clshade import Renderer, SceneError, compare
+from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.reference import render_reference
 from clshade.scene import Camera, Light, Material
@@ -27,6 +28,21 @@ def test_update_moves_the_camera_and_changes_lights_without_rebuilding(device):
     assert renderer.device.builds == builds and renderer._positions is positions
     fresh = Renderer(dataclasses.replace(scene, camera=camera, lights=tuple(lights)), device=device).render()
     np.testing.assert_array_equal(moved, fresh)
+
+
+def test_renderers_sharing_a_device_keep_their_own_kernel_arguments(device):
+    # A ComputeDevice's built programs serve several renderers, and a renderer sets a kernel's arguments only
+    # where they changed since its last frame. Frames of two sizes, interleaved, with the camera moved in between
+    # (a stale frame would pass a test that draws the same picture twice).
+    compute = ComputeDevice(device)
+    small, large = torus_scene(32), torus_scene(48)
+    moved = dataclasses.replace(small, camera=Camera(eye=(2.0, 1.0, 2.0), target=(0.0, 0.2, 0.0), fov_y=40.0))
+    first, other = Renderer(small, device=compute), Renderer(large, device=compute)
+    np.testing.assert_array_equal(first.render(), Renderer(small, device=device).render())
+    np.testing.assert_array_equal(other.render(), Renderer(large, device=device).render())
+    first.update(camera=moved.camera)
+    np.testing.assert_array_equal(first.render(), Renderer(moved, device=device).render())
+    np.testing.assert_array_equal(other.render(), Renderer(large, device=device).render())
 
 
 def test_new_kinds_of_light_rebuild_only_the_specialized_kernels(device):
