@@ -1,6 +1,6 @@
 /* Stage 2, triangle setup: per triangle, its world face normal, culling, clipping, and the fixed-point screen
  * triangles the raster stage scans, each counted in the tiles it may cover (the first half of binning, done
- * here while the triangle is at hand).
+ * here while the triangle is at hand), with a word per slot that saves the bin stage most records (bin.h).
  * Build options: CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
 #include "hints.h"
 #include "precision.h"
