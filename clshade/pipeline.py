@@ -157,7 +157,6 @@ class Renderer:
         self._clip, self._world, self._normals, self._colors = (self._empty(vec4) for _ in range(4))
         self._tri_normals, self._tri_colors = self._empty(16 * self.n_tris), self._empty(16 * self.n_tris)
         self._size_raster_tris(max(1024, self.n_tris // 8))
-        self._overflow_count = self._empty(4)
 
     def _size_frame(self, crop: Optional[tuple[int, int, int, int]]) -> None:
         from clshade.scenefile import validate_crop
@@ -166,8 +165,10 @@ class Renderer:
         self._check_memory(self.width * self.height)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
         n_tiles = self.tiles_x * self.tiles_y
-        self._tile_counters = self._empty(4 * n_tiles)
-        self._tile_offsets = self._empty(4 * (n_tiles + 1))
+        # one fill zeroes the frame's counters: the overflow area's pieces, then one per tile
+        self._counters = self._empty(4 * (1 + n_tiles))
+        # the tiles' list offsets, then the lists' total and the overflow count, which the host reads in one copy
+        self._tile_offsets = self._empty(4 * (n_tiles + 2))
         self._size_tile_lists(4 * (self.n_tris + n_tiles))   # a first guess, grown by a frame that needs more
         self._images: dict[np.dtype, cl.Buffer] = {}
 
@@ -319,7 +320,6 @@ class Renderer:
         frame that outgrew either is drawn again, larger."""
         image_buffer, pitch = self._image_buffer(np.dtype(dtype))
         while True:
-            overflow, tile_entries = np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.int32)
             self._timeline = []
             self._transform(variant)
             self._setup(variant)
@@ -337,14 +337,15 @@ class Renderer:
                     queue, result, image_buffer, buffer_origin=(0, 0), host_origin=(0, 0),
                     region=(row_bytes, self.height), buffer_pitches=(row_bytes // self.width * pitch,),
                     host_pitches=(row_bytes,), is_blocking=False))
-            cl.enqueue_copy(queue, overflow, self._overflow_count, is_blocking=False)
-            cl.enqueue_copy(queue, tile_entries, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False).wait()
-            if overflow[0] <= self._overflow_capacity and tile_entries[0] <= self._tile_list_capacity:
+            counts = np.empty(2, dtype=np.int32)   # the tile lists' total, the overflow area's pieces
+            cl.enqueue_copy(queue, counts, self._tile_offsets, src_offset=4 * n_tiles, is_blocking=False).wait()
+            tile_entries, overflow = int(counts[0]), int(counts[1])
+            if overflow <= self._overflow_capacity and tile_entries <= self._tile_list_capacity:
                 return result
-            if tile_entries[0] == np.iinfo(np.int32).max:
+            if tile_entries == np.iinfo(np.int32).max:
                 raise DeviceError(f"{self.scene.name}: 2^31 tile entries or more overflow 32-bit indices; use a "
                                   f"smaller image or mesh")
-            self._grow(int(overflow[0]), int(tile_entries[0]))
+            self._grow(overflow, tile_entries)
 
     def _grow(self, overflow: int, tile_entries: int) -> None:
         if overflow > self._overflow_capacity:
@@ -404,14 +405,13 @@ class Renderer:
         queue = self.device.queue
         out = self.scene.output
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
-        cl.enqueue_fill_buffer(queue, self._overflow_count, np.int32(0), 0, 4)
-        cl.enqueue_fill_buffer(queue, self._tile_counters, np.int32(0), 0, 4 * self.tiles_x * self.tiles_y)
+        cl.enqueue_fill_buffer(queue, self._counters, np.int32(0), 0, 4 * (1 + self.tiles_x * self.tiles_y))
         self._launch("setup", "setup.cl", "setup_triangles", variant.setup_options(), _padded(self.n_tris), GROUP,
                      np.int32(self.n_tris), self._faces, self._clip, self._face_normals, self._xforms,
                      np.int32(out.width), np.int32(out.height), self._origin, np.int32(self.width),
                      np.int32(self.height), np.int32(self.tiles_x), np.float32(guard_x), np.float32(guard_y),
-                     self._raster_tris, self._slot_words, self._piece_barys, self._overflow_count,
-                     np.int32(self._overflow_capacity), self._tile_counters, self._tri_normals)
+                     self._raster_tris, self._slot_words, self._piece_barys, np.int32(self._overflow_capacity),
+                     self._counters, self._tri_normals)
         if variant.method == "flat":
             self._light(variant, "light_triangles", self.n_tris, self._faces, self._world, self._tri_normals,
                         self._tri_colors)
@@ -420,9 +420,9 @@ class Renderer:
         """Offsets from setup's tile counts by a scan on the device, then the lists: no round trip to the host."""
         n_tiles = self.tiles_x * self.tiles_y
         self._launch("bin", "bin.cl", "scan_tile_counts", variant.bin_options(), 1, 1, np.int32(n_tiles),
-                     self._tile_counters, self._tile_offsets)
+                     self._counters, self._tile_offsets)
         self._launch("bin", "bin.cl", "bin_triangles", variant.bin_options(),
                      _padded(self.n_tris + self._overflow_capacity), GROUP, self._raster_tris, self._slot_words,
-                     np.int32(self.n_tris), self._overflow_count, np.int32(self._overflow_capacity),
-                     np.int32(self.width), np.int32(self.height), np.int32(self.tiles_x), self._tile_counters,
+                     np.int32(self.n_tris), np.int32(self._overflow_capacity), np.int32(self.width),
+                     np.int32(self.height), np.int32(self.tiles_x), self._counters,
                      self._tile_lists, np.int32(self._tile_list_capacity))

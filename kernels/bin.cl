@@ -7,14 +7,15 @@
 __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
                             __global const int *slot_words,       /* setup's word per slot (bin.h) */
                             int n_tris,                           /* slots [0, n_tris), then the overflow's */
-                            __global const int *overflow_count, int overflow_capacity,
-                            int width, int height, int tiles_x,
-                            __global volatile int *tile_counters, /* each tile's next free entry */
+                            int overflow_capacity, int width, int height, int tiles_x,
+                            __global volatile int *counters,      /* setup's overflow count, then each tile's
+                                                                   * next free entry (the scan's) */
                             __global int *tile_lists, int tile_list_capacity)
 {
     int s = get_global_id(0);
-    if (s >= n_tris + min(*overflow_count, overflow_capacity))
+    if (s >= n_tris + min(counters[0], overflow_capacity))
         return;
+    __global volatile int *tile_counters = counters + 1;
     int word = slot_words[s];
     if (word >= 0) {
         bin_in_block(word, s, tiles_x, 1, tile_counters, tile_lists, tile_list_capacity);
@@ -26,10 +27,13 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
 }
 
 /* Offsets from counts, in one work-item: a few thousand tiles, in order, so the lists are the same every frame.
- * The counters become the write pass's cursors. A total past 2^31 - 1 is written as 2^31 - 1 for the host to
- * refuse. */
-__kernel void scan_tile_counts(int n_tiles, __global int *tile_counters, __global int *tile_offsets)
+ * The tile counters become the write pass's cursors. After the offsets come the lists' total and setup's overflow
+ * count, which the host reads in one copy. A total past 2^31 - 1 is written as 2^31 - 1 for the host to refuse. */
+__kernel void scan_tile_counts(int n_tiles,
+                               __global int *counters,     /* the overflow count, then triangles per tile */
+                               __global int *tile_offsets) /* n_tiles + 2 */
 {
+    __global int *tile_counters = counters + 1;
     long total = 0;
     for (int t = 0; t < n_tiles; ++t) {
         int offset = (int)min(total, (long)INT_MAX);
@@ -38,4 +42,5 @@ __kernel void scan_tile_counts(int n_tiles, __global int *tile_counters, __globa
         tile_counters[t] = offset;
     }
     tile_offsets[n_tiles] = (int)min(total, (long)INT_MAX);
+    tile_offsets[n_tiles + 1] = counters[0];
 }

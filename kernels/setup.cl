@@ -169,8 +169,9 @@ __kernel void setup_triangles(int n_tris,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
                               __global int *slot_words,              /* the same slots' (bin.h) */
                               __global piece_bary_t *piece_barys,    /* a clipped piece's, at its slot */
-                              __global volatile int *overflow_count, int overflow_capacity,
-                              __global volatile int *tile_counters,  /* triangles per tile */
+                              int overflow_capacity,
+                              __global volatile int *counters,       /* zeroed: the overflow area's pieces,
+                                                                      * then triangles per tile */
                               __global float4 *tri_normal_out)       /* unit world face normal; .w: 1 where
                                                                       * some of the triangle is drawn, else 0 */
 {
@@ -187,8 +188,8 @@ __kernel void setup_triangles(int n_tris,
         n /= n_len;
         float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
         viewport_t view = {image_width, image_height, origin, guard_x, guard_y};
-        screen_tris_t out = {n_tris, raster_tris, slot_words, overflow_count, overflow_capacity, width, height,
-                             tiles_x, tile_counters};
+        screen_tris_t out = {n_tris, raster_tris, slot_words, counters, overflow_capacity, width, height, tiles_x,
+                             counters + 1};
         drawn = set_up_screen_tris(c, t, &view, &out, piece_barys);
     } else {
         n = (float3)0.0f;
