@@ -57,6 +57,8 @@ def main() -> int:
     parser.add_argument("--rounds", type=int, default=3, help="turns each renderer takes (default 3)")
     parser.add_argument("--out", type=Path, help="also write the tables here (markdown)")
     args = parser.parse_args()
+    if args.frames < 1 or args.rounds < 1:
+        parser.error("--frames and --rounds must be at least 1")
     devices = [info for info in list_devices() if not info.is_simulator]
     default = clshade.Renderer(clshade.default_scene(16, 16)).device.info
     others = [info for info in devices if info.index != default.index]

@@ -120,7 +120,7 @@ class Renderer:
         """Refuses a frame whose buffers cannot fit the device, before allocating any of them."""
         per_pixel = 12 + 3 + 4              # float and 8-bit RGB images, the debug outputs' int image
         per_vertex = 4 * 16 + 16 + 16 + 4
-        per_tri = 4 * 16 + layout.raster_tri_dtype.itemsize + layout.piece_bary_dtype.itemsize
+        per_tri = 4 * 16 + layout.raster_tri_dtype.itemsize + 4 + layout.piece_bary_dtype.itemsize   # 4: slot word
         need = n_pixels * per_pixel + self.n_vertices * per_vertex + self.n_tris * per_tri
         have = self.device.info.device.global_mem_size
         if need > have:

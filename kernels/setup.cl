@@ -65,9 +65,10 @@ typedef struct {
     __global volatile int *tile_counters; /* triangles per tile */
 } screen_tris_t;
 
-/* Stores rt at `slot`, or in the overflow area when slot < 0, and counts it in the tiles it may cover. Returns
- * the slot used, or -1 where there is nothing to draw: no pixel centre of the region in its bounding box, or an
- * overflow past its capacity (the host sees the count pass it, grows the area and redoes the frame). */
+/* Stores rt and its slot word at `slot`, or in the overflow area when slot < 0, and counts it in the tiles it
+ * may cover. Returns the slot used, or -1 where there is nothing to draw: no pixel centre of the region in its
+ * bounding box, or an overflow past its capacity (the host sees the count pass it, grows the area and redoes the
+ * frame). */
 ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_tris_t *out)
 {
     int4 pixels = covered_pixel_range(bounding_box(rt), out->width, out->height);

@@ -39,7 +39,7 @@ typedef struct {
     float4 z;            /* window depth per vertex, 0 at near, 1 at far */
     float4 inv_w;        /* 1 / clip w per vertex, for perspective-correct interpolation */
 } raster_tri_t;
-/* the original triangle's index (its depth-tie rank); -1: nothing to draw */
+/* the original triangle's index (its depth-tie rank); an empty slot is marked in setup's slot words (bin.h) */
 #define RT_TRI(rt) ((rt).x.w)
 /* 0: the whole triangle, unclipped, its vertices' barycentrics (1, 0, 0), (0, 1, 0), (0, 0, 1); -1: the same
  * with the last two vertices swapped (setup's screen triangles turn counter-clockwise); above 0: a piece of its
