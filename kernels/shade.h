@@ -97,7 +97,27 @@ vec3_lanes select_float4(vec3_lanes a, float4 b, mask_lanes mask)
     return select3(a, uniform3(b), mask);
 }
 
-#ifndef METHOD_FLAT
+#ifdef METHOD_FLAT
+/* The flat colours of triangles tri[k], a load a lane and no branch (the background's lanes load triangle 0's,
+ * unused). The runs of lanes that show one triangle, which the other methods share their vertices over, would
+ * save little for one load and mispredict: frames took 3-4 % longer that way. */
+vec3_lanes flat_colors(const int tri[LANES], const shading_inputs_t *in)
+{
+    float4 c[LANES];
+    for (int k = 0; k < LANES; ++k)
+        c[k] = in->tri_colors[max(tri[k], 0)];
+#if LANES == 8
+    vec3_lanes colors = {(real_lanes)(c[0].x, c[1].x, c[2].x, c[3].x, c[4].x, c[5].x, c[6].x, c[7].x),
+                         (real_lanes)(c[0].y, c[1].y, c[2].y, c[3].y, c[4].y, c[5].y, c[6].y, c[7].y),
+                         (real_lanes)(c[0].z, c[1].z, c[2].z, c[3].z, c[4].z, c[5].z, c[6].z, c[7].z)};
+#else
+    vec3_lanes colors = {(real_lanes)(c[0].x, c[1].x, c[2].x, c[3].x),
+                         (real_lanes)(c[0].y, c[1].y, c[2].y, c[3].y),
+                         (real_lanes)(c[0].z, c[1].z, c[2].z, c[3].z)};
+#endif
+    return colors;
+}
+#else
 /* The vertices' values blended by the lanes' barycentrics. */
 vec3_lanes blend3(vec3_lanes v0, vec3_lanes v1, vec3_lanes v2, real_lanes b0, real_lanes b1, real_lanes b2)
 {
@@ -156,15 +176,15 @@ void shade_pixels(const int tri[LANES],
         surface_lanes s;
         int first_material = -1;
 #endif
+#ifdef METHOD_FLAT
+        color = select3(color, flat_colors(tri, in), drawn);
+#else
         /* a triangle seen again after another (A B A) is shaded again, to the same values */
         for (int k = 0; k < LANES; ++k) {
             int t = tri[k];
             if (t < 0 || (k > 0 && t == tri[k - 1]))
                 continue;
             mask_lanes run = MASK_OF_INT(tri_lanes == t);
-#ifdef METHOD_FLAT
-            color = select_float4(color, in->tri_colors[t], run);
-#else
             int4 f = in->faces[t];
 #ifdef METHOD_GOURAUD
             float4 c0 = in->vertex_colors[f.x], c1 = in->vertex_colors[f.y], c2 = in->vertex_colors[f.z];
@@ -190,8 +210,8 @@ void shade_pixels(const int tri[LANES],
             normal = select3(normal, blend3(uniform3(n[0]), uniform3(n[1]), uniform3(n[2]), b0, b1, b2), run);
             face_normal = select_float4(face_normal, face_n, run);
 #endif
-#endif
         }
+#endif
 #ifdef METHOD_PHONG
         real_lanes n_len = length3(normal);
         /* opposite vertex normals can interpolate to zero length: fall back to the face normal */
