@@ -66,7 +66,7 @@ typedef struct {
     raster_tri_t rt;
     edge_t e[3];
 #ifdef INTERPOLATES
-    float4 bary[3];          /* its vertices' barycentrics in the original triangle */
+    float4 bary[3];          /* a clipped piece's vertices' barycentrics in the original triangle */
 #endif
     float3 z_over_area;      /* the vertices' depths over the edge functions' sum, 2 * area */
 } drawn_tri_t;
@@ -94,10 +94,20 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
      * Computed for every lane and kept where it wins: skipping chunks where no lane wins mispredicts often
      * enough to cost more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
     chunk_float q0 = e0 * t->rt.inv_w.x, q1 = e1 * t->rt.inv_w.y, q2 = e2 * t->rt.inv_w.z;
-    vstore8(select(vload8(0, &tile->b1_sum[r][c]), q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y,
-                   win), 0, &tile->b1_sum[r][c]);
-    vstore8(select(vload8(0, &tile->b2_sum[r][c]), q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z,
-                   win), 0, &tile->b2_sum[r][c]);
+    chunk_float b1_sum, b2_sum;
+    /* a whole triangle's vertex barycentrics are unit vectors: its b1 and b2 sums are q1 and q2, or swapped */
+    if (RT_PIECE(t->rt) == 0) {
+        b1_sum = q1;
+        b2_sum = q2;
+    } else if (RT_PIECE(t->rt) < 0) {
+        b1_sum = q2;
+        b2_sum = q1;
+    } else {
+        b1_sum = q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y;
+        b2_sum = q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z;
+    }
+    vstore8(select(vload8(0, &tile->b1_sum[r][c]), b1_sum, win), 0, &tile->b1_sum[r][c]);
+    vstore8(select(vload8(0, &tile->b2_sum[r][c]), b2_sum, win), 0, &tile->b2_sum[r][c]);
     vstore8(select(vload8(0, &tile->weight[r][c]), q0 + q1 + q2, win), 0, &tile->weight[r][c]);
 #endif
 #endif
@@ -228,16 +238,10 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         drawn_tri_t t;
         t.rt = raster_tris[slot];
 #ifdef INTERPOLATES
-        int piece = RT_PIECE(t.rt);
-        if (piece > 0) {
+        if (RT_PIECE(t.rt) > 0) {
             piece_bary_t bary = piece_barys[slot];
             for (int v = 0; v < 3; ++v)
                 t.bary[v] = bary.vertex[v];
-        } else {
-            float4 second = (float4)(0.0f, 1.0f, 0.0f, 0.0f), third = (float4)(0.0f, 0.0f, 1.0f, 0.0f);
-            t.bary[0] = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
-            t.bary[1] = piece == 0 ? second : third;
-            t.bary[2] = piece == 0 ? third : second;
         }
 #endif
         triangle_edges(&t.rt, t.e);
