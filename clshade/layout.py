@@ -31,7 +31,7 @@ mesh_xform_dtype = np.dtype([
 raster_tri_dtype = np.dtype([
     ("x", np.int32, 4),
     ("y", np.int32, 4),
-    ("z", np.float32, 4),
+    ("z_over_area", np.float32, 4),
     ("inv_w", np.float32, 4),
 ])
 

@@ -43,13 +43,15 @@ long area2(screen_vertex_t a, screen_vertex_t b, screen_vertex_t c)
     return (long)(b.x - a.x) * (c.y - a.y) - (long)(c.x - a.x) * (b.y - a.y);
 }
 
-/* Screen triangle (a, b, c), of positive area, as the raster stage wants it; piece is its RT_PIECE */
-raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex_t c, int tri, int piece)
+/* Screen triangle (a, b, c) of positive area area2(a, b, c), as the raster stage wants it; piece is its
+ * RT_PIECE */
+raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex_t c, long twice_area, int tri,
+                             int piece)
 {
     raster_tri_t rt;
     rt.x = (int4)(a.x, b.x, c.x, tri);
     rt.y = (int4)(a.y, b.y, c.y, piece);
-    rt.z = (float4)(a.z, b.z, c.z, 0.0f);
+    rt.z_over_area = (float4)(a.z, b.z, c.z, 0.0f) / (float)twice_area;
     rt.inv_w = (float4)(a.inv_w, b.inv_w, c.inv_w, 0.0f);
     return rt;
 }
@@ -106,7 +108,7 @@ ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const viewport_t *view,
     if (area == 0 || CULLED(area))
         return 0;
     /* a front face swaps its last two vertices, which RT_PIECE -1 records for the raster stage's barycentrics */
-    raster_tri_t rt = area < 0 ? make_raster_tri(v0, v2, v1, t, -1) : make_raster_tri(v0, v1, v2, t, 0);
+    raster_tri_t rt = area < 0 ? make_raster_tri(v0, v2, v1, -area, t, -1) : make_raster_tri(v0, v1, v2, area, t, 0);
     return put_screen_tri(&rt, t, out) >= 0;
 }
 
@@ -137,7 +139,7 @@ int set_up_clipped(const float4 c[3], int t, const viewport_t *view, const scree
             continue;
         int a = piece > 0 ? k : k + 1, b = piece > 0 ? k + 1 : k;
         /* a + b: distinct for each piece of the fan, and above 0 */
-        raster_tri_t rt = make_raster_tri(screen[0], screen[a], screen[b], t, a + b);
+        raster_tri_t rt = make_raster_tri(screen[0], screen[a], screen[b], piece > 0 ? piece : -piece, t, a + b);
         int used = put_screen_tri(&rt, slot, out);
         if (used < 0)
             continue;

@@ -36,7 +36,9 @@ typedef struct {
 typedef struct {
     int4 x;              /* vertex x in 1/256 pixel (fixed point); .w: RT_TRI */
     int4 y;              /* vertex y in 1/256 pixel, growing down the image; .w: RT_PIECE */
-    float4 z;            /* window depth per vertex, 0 at near, 1 at far */
+    float4 z_over_area;  /* window depth per vertex (0 at near, 1 at far) over twice the triangle's area, the
+                          * edge functions' sum: the depth at a point is then the sum of its edge values times
+                          * these, with the division done once per triangle */
     float4 inv_w;        /* 1 / clip w per vertex, for perspective-correct interpolation */
 } raster_tri_t;
 /* the original triangle's index (its depth-tie rank); an empty slot is marked in setup's slot words (bin.h) */
