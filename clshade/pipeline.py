@@ -165,8 +165,9 @@ class Renderer:
         self._check_memory(self.width * self.height)
         self.tiles_x, self.tiles_y = -(-self.width // TILE_W), -(-self.height // TILE_H)
         n_tiles = self.tiles_x * self.tiles_y
-        # one fill zeroes the frame's counters: the overflow area's pieces, then one per tile
-        self._counters = self._empty(4 * (1 + n_tiles))
+        # one fill zeroes the frame's counters: the overflow area's pieces, then one per tile; the scan then makes
+        # these the tile lists' front cursors and writes their back cursors after them
+        self._counters = self._empty(4 * (1 + 2 * n_tiles))
         # the tiles' list offsets, then the lists' total and the overflow count, which the host reads in one copy
         self._tile_offsets = self._empty(4 * (n_tiles + 2))
         self._size_tile_lists(4 * (self.n_tris + n_tiles))   # a first guess, grown by a frame that needs more
@@ -378,10 +379,10 @@ class Renderer:
         n_tiles = self.tiles_x * self.tiles_y
         background = cl.cltypes.make_float4(*self.scene.output.background, 0.0)
         self._launch("raster+shade", "raster.cl", "rasterize_tiles", raster_options, _padded(n_tiles, RASTER_GROUP),
-                     RASTER_GROUP, self._raster_tris, self._piece_barys, self._tile_offsets, self._tile_lists,
-                     np.int32(self._tile_list_capacity), np.int32(self.width), np.int32(self.height),
-                     np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world, self._normals, self._colors,
-                     self._tri_normals, self._tri_colors, self._materials, self._lights, np.int32(self.n_lights),
+                     RASTER_GROUP, self._raster_tris, self._piece_barys, self._tile_offsets, self._counters,
+                     self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
+                     np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world,
+                     self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights, np.int32(self.n_lights),
                      background, image_buffer, np.int32(pitch))
 
     def _transform(self, variant: Variant) -> None:
@@ -424,5 +425,5 @@ class Renderer:
         self._launch("bin", "bin.cl", "bin_triangles", variant.bin_options(),
                      _padded(self.n_tris + self._overflow_capacity), GROUP, self._raster_tris, self._slot_words,
                      np.int32(self.n_tris), np.int32(self._overflow_capacity), np.int32(self.width),
-                     np.int32(self.height), np.int32(self.tiles_x), self._counters,
+                     np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._counters,
                      self._tile_lists, np.int32(self._tile_list_capacity))

@@ -1,7 +1,7 @@
 /* Binning: the TILE_W x TILE_H tiles of the drawn region that a screen triangle may cover. Triangle setup counts
  * them per tile as it makes each screen triangle, a scan turns the counts into offsets, and the bin stage
- * writes the lists. The order inside a tile's list depends on scheduling; the raster stage's (depth, triangle
- * index) rule makes the image independent of it. */
+ * writes the lists, each tile's front faces first. The order among them, and among the rest, depends on
+ * scheduling; the raster stage's (depth, triangle index) rule makes the image independent of it. */
 #ifndef CLSHADE_BIN_H
 #define CLSHADE_BIN_H
 
@@ -12,18 +12,33 @@
  * binning reads 4 bytes rather than the 64-byte record; or one of these. */
 #define SLOT_EMPTY (-1)        /* no screen triangle in the slot */
 #define SLOT_MANY_TILES (-2)   /* its box spans more than 2 x 2 tiles: the bin stage tests them on the record */
-/* A block's word: bit k of the mask is the tile (first + k % 2, first + k / 2 rows down); the first tile's index
- * is below 2^24 (images have at most 2^26 pixels) */
+/* A block's word: bit k of the mask (4 bits from BLOCK_MASK_SHIFT) is the tile (first + k % 2, first + k / 2 rows
+ * down); BLOCK_FRONT_BIT is RT_FRONT_FACE(); the first tile's index is below 2^24 (images have at most 2^26
+ * pixels) */
 #define BLOCK_MASK_SHIFT 24
+#define BLOCK_FRONT_BIT (1 << 28)
 
-/* Counts the slot in the tile (write_lists = 0), or lists it there (1): the count's tile_counters are the
- * tiles' sizes, the write's their next free entries. */
-void bin_in_tile(int tile, int slot, int write_lists, __global volatile int *tile_counters,
-                 __global int *tile_lists, int tile_list_capacity)
+/* Where binning puts a slot. Counting (setup) adds it to its tiles' counts. Listing (the bin stage) writes it
+ * into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to the list's
+ * offset), anything else from its end, at the back cursor (the next list's offset), so that each list holds its
+ * front faces first, which the raster stage draws first (raster.cl says why). */
+typedef struct {
+    int listing;
+    __global volatile int *counters;       /* counting: triangles per tile; listing: the front cursors */
+    __global volatile int *back_cursors;   /* listing only */
+    __global int *lists;                   /* listing only */
+    int capacity;                          /* of the lists: past it, the host draws the frame again with more */
+} bins_t;
+
+void bin_in_tile(int tile, int slot, int front, const bins_t *bins)
 {
-    int entry = atomic_inc(&tile_counters[tile]);
-    if (write_lists && entry < tile_list_capacity)   /* past it, the host draws the frame again with more */
-        tile_lists[entry] = slot;
+    if (!bins->listing) {
+        atomic_inc(&bins->counters[tile]);
+        return;
+    }
+    int entry = front ? atomic_inc(&bins->counters[tile]) : atomic_dec(&bins->back_cursors[tile]) - 1;
+    if (entry < bins->capacity)
+        bins->lists[entry] = slot;
 }
 
 /* Can the tile's pixel centres [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
@@ -60,30 +75,28 @@ int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
             if (k % 2 <= wide && k / 2 <= tall && tile_touches_triangle(e, tx + k % 2, ty + k / 2))
                 mask |= 1 << k;
     }
-    return mask << BLOCK_MASK_SHIFT | (ty * tiles_x + tx);
+    return (RT_FRONT_FACE(*rt) ? BLOCK_FRONT_BIT : 0) | mask << BLOCK_MASK_SHIFT | (ty * tiles_x + tx);
 }
 
 /* bin_in_tile() for each tile of a block word */
-void bin_in_block(int word, int slot, int tiles_x, int write_lists, __global volatile int *tile_counters,
-                  __global int *tile_lists, int tile_list_capacity)
+void bin_in_block(int word, int slot, int tiles_x, const bins_t *bins)
 {
-    int first = word & ((1 << BLOCK_MASK_SHIFT) - 1), mask = word >> BLOCK_MASK_SHIFT;
+    int first = word & ((1 << BLOCK_MASK_SHIFT) - 1), mask = word >> BLOCK_MASK_SHIFT & 15;
+    int front = (word & BLOCK_FRONT_BIT) != 0;
     for (int k = 0; k < 4; ++k)
         if (mask & (1 << k))
-            bin_in_tile(first + k % 2 + k / 2 * tiles_x, slot, write_lists, tile_counters, tile_lists,
-                        tile_list_capacity);
+            bin_in_tile(first + k % 2 + k / 2 * tiles_x, slot, front, bins);
 }
 
 /* bin_in_tile() for each tile of a larger pixel range that the screen triangle may cover */
-void bin_in_tiles(const raster_tri_t *rt, int4 pixels, int slot, int tiles_x, int write_lists,
-                  __global volatile int *tile_counters, __global int *tile_lists, int tile_list_capacity)
+void bin_in_tiles(const raster_tri_t *rt, int4 pixels, int slot, int tiles_x, const bins_t *bins)
 {
     edge_t e[3];
     triangle_edges(rt, e);
     for (int ty = pixels.y / TILE_H; ty <= pixels.w / TILE_H; ++ty)
         for (int tx = pixels.x / TILE_W; tx <= pixels.z / TILE_W; ++tx)
             if (tile_touches_triangle(e, tx, ty))
-                bin_in_tile(ty * tiles_x + tx, slot, write_lists, tile_counters, tile_lists, tile_list_capacity);
+                bin_in_tile(ty * tiles_x + tx, slot, RT_FRONT_FACE(*rt), bins);
 }
 
 #endif

@@ -61,6 +61,30 @@ typedef struct {
 #endif
 } tile_t;
 
+/* The farthest depth the tile's pixels hold so far: 2 while any pixel is empty, a padding pixel past the image's
+ * edge included (it stays empty). */
+float farthest_depth(const tile_t *tile)
+{
+    chunk_float farthest = (chunk_float)0.0f;
+    for (int r = 0; r < TILE_H; ++r)
+        for (int c = 0; c < TILE_W; c += CHUNK)
+            farthest = max(farthest, vload8(0, &tile->z[r][c]));
+    float4 of_halves = max(farthest.lo, farthest.hi);
+    float2 of_quarters = max(of_halves.lo, of_halves.hi);
+    return max(of_quarters.x, of_quarters.y);
+}
+
+/* Would the triangle fail the depth test at every pixel of a tile whose depths are all at most `farthest`? Its
+ * depth at a covered pixel centre, as draw_chunk() computes it, is a sum of non-negative terms, each within a few
+ * roundings (2^-21 relative in all) of its exact share of a blend that is never nearer than the nearest vertex;
+ * the margin of 2^-20 makes the answer certain, so that skipping such a triangle changes no bit of any pixel.
+ * Depths at or below 2^-60 (at the near plane) are never skipped: their terms could underflow. */
+int hidden_behind(const raster_tri_t *rt, float farthest)
+{
+    float nearest = RT_NEAREST_Z(*rt);
+    return nearest > 0x1.0p-60f && nearest * (1.0f - 0x1.0p-20f) > farthest;
+}
+
 /* A listed triangle as the traversal draws it. */
 typedef struct {
     raster_tri_t rt;
@@ -192,6 +216,8 @@ void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, in
 __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
                               __global const piece_bary_t *piece_barys,
                               __global const int *tile_offsets,   /* tile t's list is [offsets[t], offsets[t+1]) */
+                              __global const int *counters,       /* the bin stage's: counters[1 + t] is where
+                                                                   * tile t's front faces end */
                               __global const int *tile_lists, int tile_list_capacity,
                               int width, int height, int tiles_x, int n_tiles,
                               __global const int4 *faces,
@@ -232,6 +258,12 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
 
     /* past the capacity the lists were not written: the host draws such a frame again */
     int list_end = min(tile_offsets[tile_index + 1], tile_list_capacity);
+    /* The list holds the tile's front faces first. Drawn first, they hide what lies behind them wherever a closed
+     * mesh is seen from outside, so the rest (its back faces, and clipped pieces) is then tested against the
+     * farthest depth they left, a triangle at a time: half the triangles of a closed mesh drawn with cull "none"
+     * are skipped, whole. */
+    int front_end = counters[1 + tile_index];
+    float farthest = 2.0f;   /* hides nothing but triangles beyond the far plane, which cover nothing */
     /* each record is read one triangle ahead, so that its cache miss overlaps the drawing of the one before
      * (frames 4-6 % faster); an empty list reads slot 0, which always exists, and uses nothing of it */
     int k = tile_offsets[tile_index];
@@ -243,6 +275,10 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         t.rt = next;
         next_slot = tile_lists[min(k + 1, list_end - 1)];
         next = raster_tris[next_slot];
+        if (k == front_end)
+            farthest = farthest_depth(&tile);
+        if (hidden_behind(&t.rt, farthest))
+            continue;
 #ifdef INTERPOLATES
         if (RT_PIECE(t.rt) > 0) {
             piece_bary_t bary = piece_barys[slot];

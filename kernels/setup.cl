@@ -52,6 +52,7 @@ raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex
     rt.x = (int4)(a.x, b.x, c.x, tri);
     rt.y = (int4)(a.y, b.y, c.y, piece);
     rt.z_over_area = (float4)(a.z, b.z, c.z, 0.0f) / (float)twice_area;
+    RT_NEAREST_Z(rt) = min(min(a.z, b.z), c.z);
     rt.inv_w = (float4)(a.inv_w, b.inv_w, c.inv_w, 0.0f);
     return rt;
 }
@@ -83,10 +84,11 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
         slot = out->n_tris + extra;
     }
     int word = slot_word(rt, pixels, out->tiles_x);
+    bins_t counts = {0, out->tile_counters, 0, 0, 0};
     if (word == SLOT_MANY_TILES)
-        bin_in_tiles(rt, pixels, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
+        bin_in_tiles(rt, pixels, slot, out->tiles_x, &counts);
     else
-        bin_in_block(word, slot, out->tiles_x, 0, out->tile_counters, 0, 0);
+        bin_in_block(word, slot, out->tiles_x, &counts);
     out->raster_tris[slot] = *rt;
     out->slot_words[slot] = word;
     return slot;

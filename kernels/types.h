@@ -38,7 +38,7 @@ typedef struct {
     int4 y;              /* vertex y in 1/256 pixel, growing down the image; .w: RT_PIECE */
     float4 z_over_area;  /* window depth per vertex (0 at near, 1 at far) over twice the triangle's area, the
                           * edge functions' sum: the depth at a point is then the sum of its edge values times
-                          * these, with the division done once per triangle */
+                          * these, with the division done once per triangle; .w: RT_NEAREST_Z */
     float4 inv_w;        /* 1 / clip w per vertex, for perspective-correct interpolation */
 } raster_tri_t;
 /* the original triangle's index (its depth-tie rank); an empty slot is marked in setup's slot words (bin.h) */
@@ -47,6 +47,10 @@ typedef struct {
  * with the last two vertices swapped (setup's screen triangles turn counter-clockwise); above 0: a piece of its
  * clipped fan, and the tie rank among its pieces, with its vertices' barycentrics in piece_bary_t */
 #define RT_PIECE(rt) ((rt).y.w)
+/* an unclipped front face (counter-clockwise on screen, so setup swapped its last two vertices) */
+#define RT_FRONT_FACE(rt) (RT_PIECE(rt) == -1)
+/* the nearest of its vertices' window depths, which bounds its depth everywhere */
+#define RT_NEAREST_Z(rt) ((rt).z_over_area.w)
 
 /* A clipped piece's vertices' barycentrics in the original triangle (.xyz each), at the piece's slot. */
 typedef struct {

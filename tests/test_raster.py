@@ -46,6 +46,29 @@ def test_exact_depth_ties_go_to_the_lower_triangle_index(device):
     assert np.all(image[covered] == np.float32([0.0, 0.0, 1.0]))
 
 
+@pytest.mark.parametrize("back_first", [True, False])
+def test_a_back_face_nearer_than_the_front_faces_shows(device, back_first):
+    # A tile's front faces are drawn first, and what they hide is skipped: the far quad fills every tile, and the
+    # clockwise quad in front of it is a back face that is not hidden.
+    near_back = quad_mesh(z=0.5, material=coloured((0.0, 1.0, 0.0)), clockwise=True, name="near")
+    far_front = quad_mesh(z=-0.5, size=3.0, material=coloured((1.0, 0.0, 0.0)), name="far")
+    meshes = [near_back, far_front] if back_first else [far_front, near_back]
+    image = Renderer(scene_of(meshes, AMBIENT), device=device).render()
+    np.testing.assert_array_equal(image[16, 16], [0.0, 1.0, 0.0])
+    np.testing.assert_array_equal(image[1, 1], [1.0, 0.0, 0.0])
+
+
+def test_a_back_face_at_the_front_faces_depth_wins_its_tie(device):
+    # Both quads fill the frame at one depth. The back face's triangles are the front face's with the last two
+    # vertices swapped, which is how setup orders a front face's screen triangle: the two take the same
+    # arithmetic, so their depths tie exactly. Listed after the front faces, the back face lies at exactly the
+    # farthest depth they leave: it is not hidden behind them, and wins every pixel by its lower triangle index.
+    front = quad_mesh(size=2.0, material=coloured((1.0, 1.0, 0.0)), name="front")
+    back = make_mesh("back", front.positions, front.faces[:, [0, 2, 1]], material=coloured((0.0, 0.0, 1.0)))
+    image = Renderer(scene_of([back, front], AMBIENT), device=device).render()
+    assert np.all(image == np.float32([0.0, 0.0, 1.0]))
+
+
 @pytest.mark.parametrize("clockwise", [False, True])
 def test_back_faces_are_culled_only_when_asked(device, clockwise):
     mesh = quad_mesh(material=coloured((1.0, 1.0, 1.0)), clockwise=clockwise)
