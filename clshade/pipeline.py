@@ -382,8 +382,8 @@ class Renderer:
                      RASTER_GROUP, self._raster_tris, self._piece_barys, self._tile_offsets, self._counters,
                      self._tile_lists, np.int32(self._tile_list_capacity), np.int32(self.width),
                      np.int32(self.height), np.int32(self.tiles_x), np.int32(n_tiles), self._faces, self._world,
-                     self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights, np.int32(self.n_lights),
-                     background, image_buffer, np.int32(pitch))
+                     self._normals, self._colors, self._tri_normals, self._tri_colors, self._materials, self._lights,
+                     np.int32(self.n_lights), background, image_buffer, np.int32(pitch))
 
     def _transform(self, variant: Variant) -> None:
         self._launch("transform", "transform.cl", "transform_vertices", variant.transform_options(),
