@@ -41,9 +41,11 @@ int any_lane(chunk_int mask)
     return (eighth.x | eighth.y) < 0;
 }
 
-/* A triangle whose bounding box is below 2^14 grid units (64 px) each way is small: over the rows of its box
- * and any column of a tile its edge functions stay below 2^30 in magnitude, so they are exact in int lanes. */
-#define SMALL_EXTENT (1 << 14)
+/* A triangle whose bounding box is below B = 7 * 2^12 grid units (112 px) each way is small: draw_small() evaluates
+ * its edge functions at most 8 px left or right of the box and a pixel below it, where a vertex's offset is at most
+ * B + 2048 across and B + 256 down, so they stay below 2 B^2 + 2304 B < 1.8 * 2^30 in magnitude, exact in int
+ * lanes. */
+#define SMALL_EXTENT (7 << 12)
 
 /* The depth test's order: nearest wins, the lower triangle index on exact ties, then the earlier piece of one
  * clipped triangle (pieces never overlap but where snapping folded one away); never the list order, which is
