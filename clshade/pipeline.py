@@ -94,6 +94,9 @@ class Renderer:
         self.n_tris = sum(len(mesh.faces) for mesh in self.scene.meshes)
         self._timeline: list[tuple[str, cl.Event]] = []
         self._kernels: OrderedDict[tuple[str, str, tuple[str, ...]], tuple[cl.Kernel, tuple]] = OrderedDict()
+        # render()'s options -> their variant, which takes about 20 us to work out from the scene: kept until
+        # update() changes the scene
+        self._variants: dict[tuple, Variant] = {}
         self._size_frame(crop)
         self._upload_meshes()
         self._upload_view()
@@ -181,6 +184,7 @@ class Renderer:
         if lights is not None:
             from clshade.scenefile import validate_lights
             self.scene = replace(self.scene, lights=tuple(validate_lights(self.scene.name, lights)))
+        self._variants.clear()
         self._upload_view()
         self._upload_lights()
 
@@ -241,6 +245,12 @@ class Renderer:
 
     def variant(self, *, dtype: type = np.float32, **options: object) -> Variant:
         """The variant key a render() call with these options would build and run."""
+        # each value's type too: True and 1 are equal keys, but only one of them passes the checks
+        key = (dtype, tuple((name, type(value), value) for name, value in options.items()))
+        try:
+            return self._variants[key]
+        except (KeyError, TypeError):   # TypeError: an unhashable option, which the checks below refuse
+            pass
         shading = self.scene.with_options(**options).shading
         output = "uint8" if np.dtype(dtype) == np.uint8 else "float32"
         if np.dtype(dtype) not in (np.dtype(np.uint8), np.dtype(np.float32)):
@@ -248,6 +258,9 @@ class Renderer:
         variant = Variant.of(self.scene, shading, output)
         if variant.precision == "float64" and not self.device.info.has_fp64:
             raise DeviceError(f"precision float64: {self.device.info.label} has no cl_khr_fp64")
+        if len(self._variants) >= PROGRAM_CACHE_SIZE:
+            self._variants.clear()
+        self._variants[key] = variant
         return variant
 
     def render(self, *, method: Optional[str] = None, model: Optional[str] = None,

@@ -57,6 +57,14 @@ def test_new_kinds_of_light_rebuild_only_the_specialized_kernels(device):
         assert (renderer.device.builds > builds) == rebuilds, kernels
 
 
+def test_a_repeated_option_is_checked_by_its_value_and_type(device):
+    # render() keeps each set of options' variant: renormalize=1 equals True as a key, and is still refused
+    renderer = Renderer(torus_scene(16), device=device)
+    renderer.render(renormalize=True)
+    with pytest.raises(SceneError, match="option renormalize"):
+        renderer.render(renormalize=1)
+
+
 def test_update_validates_like_the_scene_file(device):
     renderer = Renderer(torus_scene(16), device=device)
     with pytest.raises(SceneError, match="camera.near"):
