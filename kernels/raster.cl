@@ -139,7 +139,8 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
 }
 
 /* A small triangle: edge values in int lanes, stepped exactly from row to row, over the chunks of its
- * bounding box's columns. */
+ * bounding box's columns. Every chunk is depth-tested, covered or not: skipping those no lane of which is covered
+ * mispredicted often enough to cost more (frames 5-7 % slower at 640x480). */
 void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
                 int col_first, int col_last)
 {
@@ -151,9 +152,8 @@ void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, in
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = (e0 + (int)t->e[0].bias >= 0) & (e1 + (int)t->e[1].bias >= 0) &
                                 (e2 + (int)t->e[2].bias >= 0);
-            if (any_lane(covered))
-                draw_chunk(tile, row - y_first, c, t, convert_float8(e0), convert_float8(e1),
-                           convert_float8(e2), covered);
+            draw_chunk(tile, row - y_first, c, t, convert_float8(e0), convert_float8(e1), convert_float8(e2),
+                       covered);
             e0 += (int)(256 * t->e[0].dx);
             e1 += (int)(256 * t->e[1].dx);
             e2 += (int)(256 * t->e[2].dx);
