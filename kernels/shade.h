@@ -9,6 +9,7 @@
 #ifndef CLSHADE_SHADE_H
 #define CLSHADE_SHADE_H
 
+#include "hints.h"
 #include "lighting.h"
 #include "rounding.h"
 
@@ -154,7 +155,14 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 /* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background), and stores them from pixel `first`
  * on. Gouraud and Phong take the pixels' perspective-correct barycentrics undivided, b1 = b1_sum[k] / weight[k]
  * and b2 likewise: dividing here does it once a pixel, not once for every triangle that meets the pixel's row. */
-void shade_pixels(const int tri[LANES],
+/* Inlined into the raster stage's loop for flat and Gouraud shading, whose colouring is short: the call per LANES
+ * pixels cost Gouraud frames 2-5 %. Phong's lighting is long: inlined, its frames took 7-12 % longer. */
+#ifdef METHOD_PHONG
+#define SHADE_PIXELS_INLINING
+#else
+#define SHADE_PIXELS_INLINING ALWAYS_INLINE
+#endif
+SHADE_PIXELS_INLINING void shade_pixels(const int tri[LANES],
 #ifndef METHOD_FLAT
                   const float b1_sum[LANES], const float b2_sum[LANES], const float weight[LANES],
 #endif
