@@ -6,9 +6,7 @@ starts with the scene file's name and then names the key, e.g.
 """
 from __future__ import annotations
 
-import json
 import math
-import numbers
 import operator
 import os
 import re
@@ -19,6 +17,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from clshade import values as read
 from clshade.errors import SceneError, UsageError
 from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, read_mesh_file
 from clshade.scene import (CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS, Camera, Light, Material, Mesh,
@@ -44,141 +43,7 @@ _LIGHT_KEYS = {
 _ANY_LIGHT_KEY = tuple(dict.fromkeys(key for keys in _LIGHT_KEYS.values() for key in keys))
 _LIGHT_ARTICLES = {"ambient": "an", "point": "a", "directional": "a"}
 
-_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _SIZE_TEXT = re.compile(r"([0-9]+)[xX]([0-9]+)", re.ASCII)
-
-
-# ---------------------------------------------------------------------------------------------------------------
-# Messages
-
-
-def _error(name: str, key: str, message: str) -> SceneError:
-    """The one message shape: `<scene file name>: <key path>: <what is wrong>`."""
-    return SceneError(f"{name}: {key}: {message}")
-
-
-def _clip(text: str, limit: int = 40) -> str:
-    """Long values (a fuzzer's, or a pasted array) are cut so a message stays one readable line."""
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _show(value: Any) -> str:
-    """A value as a message quotes it: TOML spelling for scalars, a summary for arrays and tables."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, numbers.Real):
-        return _clip(repr(value))
-    if isinstance(value, str):
-        return _clip(json.dumps(value))
-    if isinstance(value, (list, tuple)):
-        return f"an array of {len(value)}"
-    if isinstance(value, dict):
-        return "a table"
-    return f"a {type(value).__name__}"
-
-
-def _key_text(key: Any) -> str:
-    """A key as TOML would write it: bare if it can be, quoted otherwise."""
-    if isinstance(key, str) and _BARE_KEY.fullmatch(key):
-        return key
-    return _clip(json.dumps(str(key)))
-
-
-# ---------------------------------------------------------------------------------------------------------------
-# Typed readers: each checks one value and returns it as the Scene stores it.
-
-
-def _table(name: str, key: str, value: Any) -> dict:
-    if not isinstance(value, dict):
-        raise _error(name, key, f"expected a table, got {_show(value)}")
-    return value
-
-
-def _check_keys(name: str, prefix: str, table: dict, allowed: Sequence[str]) -> None:
-    """Unknown keys are errors (a typo must not silently fall back to a default)."""
-    for key in table:
-        if key not in allowed:
-            raise _error(name, prefix + _key_text(key), "unknown key")
-
-
-def _required(name: str, prefix: str, table: dict, field: str) -> Any:
-    if field not in table:
-        raise _error(name, prefix + field, "required key missing")
-    return table[field]
-
-
-def _is_number(value: Any) -> bool:
-    # bool is an int subclass in Python, but the contract says booleans are not numbers.
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-
-
-def _number(name: str, key: str, value: Any) -> float:
-    """A finite number (integers accepted) as a float."""
-    if not _is_number(value):
-        raise _error(name, key, f"expected a number, got {_show(value)}")
-    try:
-        number = float(value)
-    except OverflowError:   # an integer beyond float64's range
-        raise _error(name, key, f"out of float64's range, got {_show(value)}") from None
-    if not math.isfinite(number):
-        raise _error(name, key, f"must be finite, got {_show(value)}")
-    return number
-
-
-def _nonnegative(name: str, key: str, value: Any) -> float:
-    number = _number(name, key, value)
-    if number < 0:
-        raise _error(name, key, f"must be >= 0, got {_show(value)}")
-    return number
-
-
-def _integer(name: str, key: str, value: Any) -> int:
-    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
-        raise _error(name, key, f"expected an integer, got {_show(value)}")
-    return int(value)
-
-
-def _boolean(name: str, key: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise _error(name, key, f"expected true or false, got {_show(value)}")
-    return value
-
-
-def _choice(name: str, key: str, value: Any, choices: Sequence[str]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        listed = ", ".join(f'"{choice}"' for choice in choices)
-        raise _error(name, key, f"expected one of {listed}, got {_show(value)}")
-    return value
-
-
-def _array(name: str, key: str, value: Any, what: str) -> Sequence[Any]:
-    if not isinstance(value, (list, tuple)):
-        raise _error(name, key, f"expected an array of {what}, got {_show(value)}")
-    return value
-
-
-def _vec3(name: str, key: str, value: Any) -> Vec3:
-    """Three finite numbers."""
-    items = _array(name, key, value, "3 numbers")
-    if len(items) != 3:
-        raise _error(name, key, f"expected 3 numbers, got {len(items)}")
-    x, y, z = (_number(name, f"{key}[{i}]", item) for i, item in enumerate(items))
-    return (x, y, z)
-
-
-def _nonnegative_vec3(name: str, key: str, value: Any) -> Vec3:
-    """Three numbers >= 0: a linear RGB colour or reflectance (which may exceed 1), or attenuation a, b, c."""
-    vector = _vec3(name, key, value)
-    for i, component in enumerate(vector):
-        if component < 0:
-            raise _error(name, f"{key}[{i}]", f"must be >= 0, got {_show(value[i])}")
-    return vector
-
-
-def _nonzero(name: str, key: str, vector: Vec3) -> Vec3:
-    if vector == (0.0, 0.0, 0.0):
-        raise _error(name, key, "must not be zero")
-    return vector
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -192,14 +57,14 @@ def validate_size(scene_name: str, size: Any, key_prefix: str = "option size.") 
     "output." for the scene file (`output.width`).
     """
     if not isinstance(size, (list, tuple)) or len(size) != 2:
-        raise _error(scene_name, key_prefix.rstrip("."), f"expected (width, height), got {_show(size)}")
+        raise read.error(scene_name, key_prefix.rstrip("."), f"expected (width, height), got {read.show(size)}")
     width_key, height_key = f"{key_prefix}width", f"{key_prefix}height"
-    width, height = _integer(scene_name, width_key, size[0]), _integer(scene_name, height_key, size[1])
+    width, height = read.integer(scene_name, width_key, size[0]), read.integer(scene_name, height_key, size[1])
     for key, side in ((width_key, width), (height_key, height)):
         if not 1 <= side <= MAX_SIDE:
-            raise _error(scene_name, key, f"must be in 1..{MAX_SIDE}, got {side}")
+            raise read.error(scene_name, key, f"must be in 1..{MAX_SIDE}, got {side}")
     if width * height > MAX_PIXELS:
-        raise _error(scene_name, f"{width_key} * {height_key}",
+        raise read.error(scene_name, f"{width_key} * {height_key}",
                      f"must be <= 2^26 = {MAX_PIXELS} pixels, got {width} * {height} = {width * height}")
     return width, height
 
@@ -209,18 +74,18 @@ def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.")
 
     key_prefix names the keys in messages: "shading." for the scene file, "option " for library/CLI options.
     """
-    _check_keys(scene_name, key_prefix, table, (*_SHADING_CHOICES, "renormalize"))
-    values: dict[str, Any] = {field: _choice(scene_name, key_prefix + field, table[field], choices)
+    read.check_keys(scene_name, key_prefix, table, (*_SHADING_CHOICES, "renormalize"))
+    values: dict[str, Any] = {field: read.choice(scene_name, key_prefix + field, table[field], choices)
                               for field, choices in _SHADING_CHOICES.items() if field in table}
     if "renormalize" in table:
-        values["renormalize"] = _boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
+        values["renormalize"] = read.boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
     return Shading(**values)
 
 
 def validate_camera(scene_name: str, camera: Any) -> Camera:
     """A code-built `Camera` (e.g. for `Renderer.update`) checked by the scene file's rules."""
     if not isinstance(camera, Camera):
-        raise _error(scene_name, "camera", f"expected a Camera, got {_show(camera)}")
+        raise read.error(scene_name, "camera", f"expected a Camera, got {read.show(camera)}")
     return _camera(scene_name, dict(camera.__dict__))
 
 
@@ -230,9 +95,9 @@ def validate_lights(scene_name: str, lights: Any) -> tuple[Light, ...]:
     A light's keys are those of its type; `position` or `direction` set on a light of another type is an error.
     """
     checked = []
-    for index, light in enumerate(_array(scene_name, "light", lights, "Lights")):
+    for index, light in enumerate(read.array(scene_name, "light", lights, "Lights")):
         if not isinstance(light, Light):
-            raise _error(scene_name, f"light[{index}]", f"expected a Light, got {_show(light)}")
+            raise read.error(scene_name, f"light[{index}]", f"expected a Light, got {read.show(light)}")
         allowed = _LIGHT_KEYS.get(light.type, ()) if isinstance(light.type, str) else ()
         table = {field: value for field, value in light.__dict__.items()
                  if value is not None and (field in ("type", "position", "direction") or field in allowed)}
@@ -262,10 +127,11 @@ def validate_built_scene(scene: Scene) -> Scene:
     the scene file's rules."""
     width, height = validate_size(scene.name, (scene.output.width, scene.output.height), key_prefix="output.")
     background = scene.output.background
-    if len(background) != 3 or not all(_is_number(c) and 0.0 <= c <= 1.0 for c in background):
-        raise _error(scene.name, "output.background", f"expected 3 numbers in [0, 1], got {_show(background)}")
+    if len(background) != 3 or not all(read.is_number(c) and 0.0 <= c <= 1.0 for c in background):
+        raise read.error(scene.name, "output.background",
+                         f"expected 3 numbers in [0, 1], got {read.show(background)}")
     if not scene.meshes:
-        raise _error(scene.name, "mesh", "at least one mesh is required")
+        raise read.error(scene.name, "mesh", "at least one mesh is required")
     return replace(scene, output=Output(width, height, tuple(float(c) for c in background)),
                    camera=validate_camera(scene.name, scene.camera),
                    lights=validate_lights(scene.name, scene.lights),
@@ -280,7 +146,7 @@ def parse_size(text: str) -> tuple[int, int]:
             return int(match[1]), int(match[2])
     except ValueError:   # more digits than int() converts: no size is that large anyway
         pass
-    raise SceneError(f"--size: expected WIDTHxHEIGHT in pixels, such as 640x480, got {_show(text)}")
+    raise SceneError(f"--size: expected WIDTHxHEIGHT in pixels, such as 640x480, got {read.show(text)}")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -288,15 +154,16 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def _output(name: str, table: dict) -> Output:
-    _check_keys(name, "output.", table, _OUTPUT_KEYS)
-    size = (_required(name, "output.", table, "width"), _required(name, "output.", table, "height"))
+    read.check_keys(name, "output.", table, _OUTPUT_KEYS)
+    size = (read.required(name, "output.", table, "width"), read.required(name, "output.", table, "height"))
     width, height = validate_size(name, size, key_prefix="output.")
     if "background" not in table:
         return Output(width, height)
-    background = _vec3(name, "output.background", table["background"])
+    background = read.vec3(name, "output.background", table["background"])
     for i, channel in enumerate(background):
         if not 0.0 <= channel <= 1.0:
-            raise _error(name, f"output.background[{i}]", f"must be in [0, 1], got {_show(table['background'][i])}")
+            raise read.error(name, f"output.background[{i}]",
+                             f"must be in [0, 1], got {read.show(table['background'][i])}")
     return Output(width, height, background)
 
 
@@ -305,73 +172,73 @@ def _unit(vector: Sequence[float]) -> np.ndarray:
 
 
 def _camera(name: str, table: dict) -> Camera:
-    _check_keys(name, "camera.", table, _CAMERA_KEYS)
-    values: dict[str, Any] = {field: _vec3(name, f"camera.{field}", _required(name, "camera.", table, field))
+    read.check_keys(name, "camera.", table, _CAMERA_KEYS)
+    values: dict[str, Any] = {field: read.vec3(name, f"camera.{field}", read.required(name, "camera.", table, field))
                               for field in ("eye", "target")}
     if "up" in table:
-        values["up"] = _vec3(name, "camera.up", table["up"])
-    values.update({field: _number(name, f"camera.{field}", table[field])
+        values["up"] = read.vec3(name, "camera.up", table["up"])
+    values.update({field: read.number(name, f"camera.{field}", table[field])
                    for field in ("fov_y", "near", "far") if field in table})
     camera = Camera(**values)
 
     if not 0.0 < camera.fov_y < 180.0:
-        raise _error(name, "camera.fov_y", f"must be in (0, 180) degrees, got {_show(table['fov_y'])}")
+        raise read.error(name, "camera.fov_y", f"must be in (0, 180) degrees, got {read.show(table['fov_y'])}")
     if not camera.near > 0.0:
-        raise _error(name, "camera.near", f"must be > 0, got {_show(table['near'])}")
+        raise read.error(name, "camera.near", f"must be > 0, got {read.show(table['near'])}")
     if not camera.far > camera.near:
-        raise _error(name, "camera.far", f"must be > camera.near ({camera.near!r}), got {camera.far!r}")
+        raise read.error(name, "camera.far", f"must be > camera.near ({camera.near!r}), got {camera.far!r}")
     if camera.eye == camera.target:
-        raise _error(name, "camera.target", "must differ from camera.eye")
+        raise read.error(name, "camera.target", "must differ from camera.eye")
     with np.errstate(over="ignore"):   # checked just below
         view = np.subtract(camera.target, camera.eye)
     if not np.isfinite(view).all():
-        raise _error(name, "camera.target", "target - eye overflows float64")
-    _nonzero(name, "camera.up", camera.up)
+        raise read.error(name, "camera.target", "target - eye overflows float64")
+    read.nonzero(name, "camera.up", camera.up)
     sine = float(np.linalg.norm(np.cross(_unit(camera.up), _unit(view))))
     if not sine >= MIN_UP_SINE:
-        raise _error(name, "camera.up", f"parallel to target - eye "
+        raise read.error(name, "camera.up", f"parallel to target - eye "
                                         f"(|unit(up) x unit(target - eye)| = {sine:.3g} < {MIN_UP_SINE:g})")
     return camera
 
 
 def _light(name: str, index: int, value: Any) -> Light:
     key = f"light[{index}]"
-    table = _table(name, key, value)
-    _check_keys(name, f"{key}.", table, _ANY_LIGHT_KEY)
-    kind = _choice(name, f"{key}.type", _required(name, f"{key}.", table, "type"), tuple(_LIGHT_KEYS))
+    table = read.table(name, key, value)
+    read.check_keys(name, f"{key}.", table, _ANY_LIGHT_KEY)
+    kind = read.choice(name, f"{key}.type", read.required(name, f"{key}.", table, "type"), tuple(_LIGHT_KEYS))
     for field in table:
         if field not in _LIGHT_KEYS[kind]:
-            raise _error(name, f"{key}.{field}", f"not a key of {_LIGHT_ARTICLES[kind]} {kind} light")
+            raise read.error(name, f"{key}.{field}", f"not a key of {_LIGHT_ARTICLES[kind]} {kind} light")
 
-    color = _nonnegative_vec3(name, f"{key}.color", table["color"]) if "color" in table else (1.0, 1.0, 1.0)
+    color = read.nonnegative_vec3(name, f"{key}.color", table["color"]) if "color" in table else (1.0, 1.0, 1.0)
     values: dict[str, Any] = {"type": kind, "color": color, "diffuse": color, "specular": color}
-    values.update({field: _nonnegative_vec3(name, f"{key}.{field}", table[field])
+    values.update({field: read.nonnegative_vec3(name, f"{key}.{field}", table[field])
                    for field in ("diffuse", "specular") if field in table})
     if kind == "point":
-        values["position"] = _vec3(name, f"{key}.position", _required(name, f"{key}.", table, "position"))
+        values["position"] = read.vec3(name, f"{key}.position", read.required(name, f"{key}.", table, "position"))
         if "attenuation" in table:
-            attenuation = _nonnegative_vec3(name, f"{key}.attenuation", table["attenuation"])
+            attenuation = read.nonnegative_vec3(name, f"{key}.attenuation", table["attenuation"])
             if attenuation == (0.0, 0.0, 0.0):
-                raise _error(name, f"{key}.attenuation", "must not be all zero (att(d) would be infinite)")
+                raise read.error(name, f"{key}.attenuation", "must not be all zero (att(d) would be infinite)")
             values["attenuation"] = attenuation
     elif kind == "directional":
-        direction = _vec3(name, f"{key}.direction", _required(name, f"{key}.", table, "direction"))
-        values["direction"] = _nonzero(name, f"{key}.direction", direction)
+        direction = read.vec3(name, f"{key}.direction", read.required(name, f"{key}.", table, "direction"))
+        values["direction"] = read.nonzero(name, f"{key}.direction", direction)
     return Light(**values)
 
 
 def _material(name: str, key: str, value: Any) -> Material:
-    table = _table(name, key, value)
-    _check_keys(name, f"{key}.", table, _MATERIAL_KEYS)
-    values: dict[str, Any] = {field: _nonnegative_vec3(name, f"{key}.{field}", table[field])
+    table = read.table(name, key, value)
+    read.check_keys(name, f"{key}.", table, _MATERIAL_KEYS)
+    values: dict[str, Any] = {field: read.nonnegative_vec3(name, f"{key}.{field}", table[field])
                               for field in ("ka", "kd", "ks") if field in table}
-    values.update({field: _nonnegative(name, f"{key}.{field}", table[field])
+    values.update({field: read.nonnegative(name, f"{key}.{field}", table[field])
                    for field in ("shininess", "blinn_shininess") if field in table})
     if "blinn_shininess" not in values:
         # The default beta = 4 alpha keeps Blinn-Phong's highlight about the size of Phong's.
         beta = 4.0 * values.get("shininess", Material.shininess)
         if not math.isfinite(beta):
-            raise _error(name, f"{key}.shininess",
+            raise read.error(name, f"{key}.shininess",
                          f"4 * shininess (the default blinn_shininess) overflows float64, got {table['shininess']!r}")
         values["blinn_shininess"] = beta
     return Material(**values)
@@ -379,38 +246,38 @@ def _material(name: str, key: str, value: Any) -> Material:
 
 def _matrix(name: str, key: str, value: Any) -> np.ndarray:
     """4 rows of 4 numbers, row-major, then the affine and conditioning checks."""
-    rows = _array(name, key, value, "4 rows of 4 numbers")
+    rows = read.array(name, key, value, "4 rows of 4 numbers")
     if len(rows) != 4:
-        raise _error(name, key, f"expected 4 rows of 4 numbers, got {len(rows)} rows")
+        raise read.error(name, key, f"expected 4 rows of 4 numbers, got {len(rows)} rows")
     matrix_rows = []
     for i, row in enumerate(rows):
-        items = _array(name, f"{key}[{i}]", row, "4 numbers")
+        items = read.array(name, f"{key}[{i}]", row, "4 numbers")
         if len(items) != 4:
-            raise _error(name, f"{key}[{i}]", f"expected 4 numbers, got {len(items)}")
-        matrix_rows.append([_number(name, f"{key}[{i}][{j}]", item) for j, item in enumerate(items)])
+            raise read.error(name, f"{key}[{i}]", f"expected 4 numbers, got {len(items)}")
+        matrix_rows.append([read.number(name, f"{key}[{i}][{j}]", item) for j, item in enumerate(items)])
     return check_matrix(f"{name}: {key}", matrix_rows)
 
 
 def _rows(name: str, key: str, value: Any) -> list[Vec3]:
     """An inline array of [x, y, z] rows (vertices or vertex normals)."""
-    items = _array(name, key, value, "[x, y, z] arrays")
-    return [_vec3(name, f"{key}[{i}]", row) for i, row in enumerate(items)]
+    items = read.array(name, key, value, "[x, y, z] arrays")
+    return [read.vec3(name, f"{key}[{i}]", row) for i, row in enumerate(items)]
 
 
 def _faces(name: str, key: str, value: Any, vertex_count: int) -> list[list[int]]:
     """An inline array of [i, j, k] vertex-index triples, 0-based."""
-    items = _array(name, key, value, "[i, j, k] arrays")
+    items = read.array(name, key, value, "[i, j, k] arrays")
     if not items:
-        raise _error(name, key, "must have at least one face")
+        raise read.error(name, key, "must have at least one face")
     faces = []
     for i, row in enumerate(items):
-        corners = _array(name, f"{key}[{i}]", row, "3 vertex indices")
+        corners = read.array(name, f"{key}[{i}]", row, "3 vertex indices")
         if len(corners) != 3:
-            raise _error(name, f"{key}[{i}]", f"expected 3 vertex indices, got {len(corners)}")
-        face = [_integer(name, f"{key}[{i}][{j}]", corner) for j, corner in enumerate(corners)]
+            raise read.error(name, f"{key}[{i}]", f"expected 3 vertex indices, got {len(corners)}")
+        face = [read.integer(name, f"{key}[{i}][{j}]", corner) for j, corner in enumerate(corners)]
         for j, index in enumerate(face):
             if not 0 <= index < vertex_count:
-                raise _error(name, f"{key}[{i}][{j}]",
+                raise read.error(name, f"{key}[{i}][{j}]",
                              f"vertex index {index} out of range for {vertex_count} vertices")
         faces.append(face)
     return faces
@@ -418,10 +285,10 @@ def _faces(name: str, key: str, value: Any, vertex_count: int) -> list[list[int]
 
 def _mesh(name: str, base_dir: Path, index: int, value: Any) -> Mesh:
     key = f"mesh[{index}]"
-    table = _table(name, key, value)
-    _check_keys(name, f"{key}.", table, _MESH_KEYS)
-    normals = _choice(name, f"{key}.normals", table.get("normals", "vertex"), NORMALS)
-    fit = _boolean(name, f"{key}.fit", table["fit"]) if "fit" in table else False
+    table = read.table(name, key, value)
+    read.check_keys(name, f"{key}.", table, _MESH_KEYS)
+    normals = read.choice(name, f"{key}.normals", table.get("normals", "vertex"), NORMALS)
+    fit = read.boolean(name, f"{key}.fit", table["fit"]) if "fit" in table else False
     matrix = _matrix(name, f"{key}.matrix", table["matrix"]) if "matrix" in table else None
     material = _material(name, f"{key}.material", table.get("material", {}))
     where = f"{name}: {key}"
@@ -429,23 +296,23 @@ def _mesh(name: str, base_dir: Path, index: int, value: Any) -> Mesh:
 
     if "path" in table:
         if inline:
-            raise _error(name, f"{key}.{inline[0]}", f"not allowed with {key}.path: give a path or inline data")
+            raise read.error(name, f"{key}.{inline[0]}", f"not allowed with {key}.path: give a path or inline data")
         text = table["path"]
         if not isinstance(text, str) or not text:
-            raise _error(name, f"{key}.path", f"expected a file name, got {_show(text)}")
+            raise read.error(name, f"{key}.path", f"expected a file name, got {read.show(text)}")
         arrays = read_mesh_file(base_dir / text, f"{name}: {key}.path: {text}", with_normals=normals == "file")
         return make_mesh(text, arrays.positions, arrays.faces, normals=normals, vertex_normals=arrays.vertex_normals,
                          matrix=matrix, material=material, fit=fit, where=where)
 
     if not inline:
-        raise _error(name, f"{key}.path", "required key missing (or give vertices and faces inline)")
-    vertices = _rows(name, f"{key}.vertices", _required(name, f"{key}.", table, "vertices"))
-    faces = _faces(name, f"{key}.faces", _required(name, f"{key}.", table, "faces"), len(vertices))
+        raise read.error(name, f"{key}.path", "required key missing (or give vertices and faces inline)")
+    vertices = _rows(name, f"{key}.vertices", read.required(name, f"{key}.", table, "vertices"))
+    faces = _faces(name, f"{key}.faces", read.required(name, f"{key}.", table, "faces"), len(vertices))
     vertex_normals: Optional[list[Vec3]] = None
     if "vertex_normals" in table:
         vertex_normals = _rows(name, f"{key}.vertex_normals", table["vertex_normals"])
         if len(vertex_normals) != len(vertices):
-            raise _error(name, f"{key}.vertex_normals",
+            raise read.error(name, f"{key}.vertex_normals",
                          f"expected {len(vertices)} normals (one per vertex), got {len(vertex_normals)}")
     # make_mesh refuses vertex_normals without normals = "file", and requires them with it.
     return make_mesh(key, vertices, faces, normals=normals, vertex_normals=vertex_normals, matrix=matrix,
@@ -453,7 +320,7 @@ def _mesh(name: str, base_dir: Path, index: int, value: Any) -> Mesh:
 
 
 def _array_of_tables(name: str, key: str, value: Any) -> Sequence[Any]:
-    return _array(name, key, value, f"tables ([[{key}]])")
+    return read.array(name, key, value, f"tables ([[{key}]])")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -469,17 +336,17 @@ def scene_from_table(table: Any, path: str | os.PathLike[str]) -> Scene:
     path = Path(path)
     name = path.name or str(path)
     if not isinstance(table, dict):
-        raise SceneError(f"{name}: expected a TOML document (a table), got {_show(table)}")
-    _check_keys(name, "", table, _TOP_KEYS)
+        raise SceneError(f"{name}: expected a TOML document (a table), got {read.show(table)}")
+    read.check_keys(name, "", table, _TOP_KEYS)
     # Cheap sections first, meshes (which may read large files) last.
-    output = _output(name, _table(name, "output", table.get("output", {})))
-    camera = _camera(name, _table(name, "camera", table.get("camera", {})))
-    shading = validate_shading(name, _table(name, "shading", table.get("shading", {})))
+    output = _output(name, read.table(name, "output", table.get("output", {})))
+    camera = _camera(name, read.table(name, "camera", table.get("camera", {})))
+    shading = validate_shading(name, read.table(name, "shading", table.get("shading", {})))
     lights = tuple(_light(name, i, light)
                    for i, light in enumerate(_array_of_tables(name, "light", table.get("light", []))))
-    mesh_tables = _array_of_tables(name, "mesh", _required(name, "", table, "mesh"))
+    mesh_tables = _array_of_tables(name, "mesh", read.required(name, "", table, "mesh"))
     if not mesh_tables:
-        raise _error(name, "mesh", "at least one [[mesh]] is required")
+        raise read.error(name, "mesh", "at least one [[mesh]] is required")
     meshes = tuple(_mesh(name, path.parent, i, mesh) for i, mesh in enumerate(mesh_tables))
     return Scene(output=output, camera=camera, meshes=meshes, lights=lights, shading=shading, path=path)
 
