@@ -15,7 +15,7 @@ __kernel void bin_triangles(__global const raster_tri_t *raster_tris,
     int s = get_global_id(0);
     if (s >= n_tris + min(counters[0], overflow_capacity))
         return;
-    bins_t lists = {1, counters + 1, counters + 1 + n_tiles, tile_lists, tile_list_capacity};
+    bins_t lists = {counters + 1, counters + 1 + n_tiles, tile_lists, tile_list_capacity};
     int word = slot_words[s];
     if (word >= 0) {
         bin_in_block(word, s, tiles_x, &lists);

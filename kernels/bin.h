@@ -18,12 +18,11 @@
 #define BLOCK_MASK_SHIFT 24
 #define BLOCK_FRONT_BIT (1 << 28)
 
-/* Where binning puts a slot. Counting (setup) adds it to its tiles' counts. Listing (the bin stage) writes it
- * into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to the list's
+/* Where binning puts a slot. Counting (setup, lists = 0) adds it to its tiles' counts. Listing (the bin stage)
+ * writes it into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to the list's
  * offset), anything else from its end, at the back cursor (the next list's offset), so that each list holds its
  * front faces first, which the raster stage draws first (raster.cl says why). */
 typedef struct {
-    int listing;
     __global volatile int *counters;       /* counting: triangles per tile; listing: the front cursors */
     __global volatile int *back_cursors;   /* listing only */
     __global int *lists;                   /* listing only */
@@ -32,7 +31,7 @@ typedef struct {
 
 void bin_in_tile(int tile, int slot, int front, const bins_t *bins)
 {
-    if (!bins->listing) {
+    if (bins->lists == 0) {
         atomic_inc(&bins->counters[tile]);
         return;
     }

@@ -84,7 +84,7 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
         slot = out->n_tris + extra;
     }
     int word = slot_word(rt, pixels, out->tiles_x);
-    bins_t counts = {0, out->tile_counters, 0, 0, 0};
+    bins_t counts = {out->tile_counters, 0, 0, 0};
     if (word == SLOT_MANY_TILES)
         bin_in_tiles(rt, pixels, slot, out->tiles_x, &counts);
     else

@@ -93,11 +93,6 @@ void store_pixels(__global channel *image, int first, float_lanes r, float_lanes
 }
 #endif
 
-vec3_lanes select_float4(vec3_lanes a, float4 b, mask_lanes mask)
-{
-    return select3(a, uniform3(b), mask);
-}
-
 #ifdef METHOD_FLAT
 /* The flat colours of triangles tri[k], a load a lane and no branch (the background's lanes load triangle 0's,
  * unused). The runs of lanes that show one triangle, which the other methods share their vertices over, would
@@ -143,6 +138,11 @@ vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, rea
     return blend3(c[0], c[1], c[2], b0, b1, b2);
 }
 #else
+vec3_lanes select_float4(vec3_lanes a, float4 b, mask_lanes mask)
+{
+    return select3(a, uniform3(b), mask);
+}
+
 surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 {
     surface_lanes s = {select3(a.ambient, b.ambient, mask), select3(a.kd, b.kd, mask), select3(a.ks, b.ks, mask),
@@ -152,16 +152,18 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 #endif
 #endif
 
-/* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background), and stores them from pixel `first`
- * on. Gouraud and Phong take the pixels' perspective-correct barycentrics undivided, b1 = b1_sum[k] / weight[k]
- * and b2 likewise: dividing here does it once a pixel, not once for every triangle that meets the pixel's row. */
-/* Inlined into the raster stage's loop for flat and Gouraud shading, whose colouring is short: the call per LANES
- * pixels cost Gouraud frames 2-5 %. Phong's lighting is long: inlined, its frames took 7-12 % longer. */
+/* shade_pixels() is inlined into the raster stage's loop for flat and Gouraud shading, whose colouring is short:
+ * the call per LANES pixels cost Gouraud frames 2-5 %. Phong's lighting is long: inlined, its frames took 7-12 %
+ * longer. */
 #ifdef METHOD_PHONG
 #define SHADE_PIXELS_INLINING
 #else
 #define SHADE_PIXELS_INLINING ALWAYS_INLINE
 #endif
+
+/* Colours LANES pixels of a tile row, triangle tri[k] (-1: the background), and stores them from pixel `first`
+ * on. Gouraud and Phong take the pixels' perspective-correct barycentrics undivided, b1 = b1_sum[k] / weight[k]
+ * and b2 likewise: dividing here does it once a pixel, not once for every triangle that meets the pixel's row. */
 SHADE_PIXELS_INLINING void shade_pixels(const int tri[LANES],
 #ifndef METHOD_FLAT
                   const float b1_sum[LANES], const float b2_sum[LANES], const float weight[LANES],
