@@ -9,7 +9,7 @@ from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterator, Optional, Sequence, Union
+from typing import Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
 import pyopencl as cl
@@ -31,6 +31,8 @@ RASTER_GROUP = 4
 PIXEL_RUN = 8               # the most pixels shaded at once (Variant.shade_lanes)
 
 MF = cl.mem_flags
+# one command of a frame: its stage (None: not timed) and what enqueues it
+_Step = tuple[Optional[str], Callable[[cl.CommandQueue], cl.Event]]
 
 
 def _padded(n: int, group: int = GROUP) -> int:
@@ -94,6 +96,13 @@ class Renderer:
         self.n_tris = sum(len(mesh.faces) for mesh in self.scene.meshes)
         self._timeline: list[tuple[str, cl.Event]] = []
         self._kernels: OrderedDict[tuple[str, str, tuple[str, ...]], tuple[cl.Kernel, tuple]] = OrderedDict()
+        # each frame's commands, per variant and raster options (which name the output type), with their kernels'
+        # arguments set: working them out again every frame took about 100 us of the host's time while the
+        # device's threads wanted both cores. Every change of an argument comes with a new buffer, so _buffer()
+        # and _empty() drop them all; a kernel two plans share has the same arguments in both, which depend only
+        # on the Renderer's state.
+        self._plans: dict[tuple, list[_Step]] = {}
+        self._steps: list[_Step] = []
         # render()'s options -> their variant, which takes about 20 us to work out from the scene: kept until
         # update() changes the scene
         self._variants: dict[tuple, Variant] = {}
@@ -105,12 +114,14 @@ class Renderer:
     # -- scene state --------------------------------------------------------------------------------------
 
     def _buffer(self, array: np.ndarray, flags: int = MF.READ_ONLY) -> cl.Buffer:
+        self._plans.clear()
         array = np.ascontiguousarray(array)
         if array.nbytes == 0:   # OpenCL has no empty buffers; a kernel never reads this one
             array = np.zeros(1, dtype=array.dtype)
         return cl.Buffer(self.device.context, flags | MF.COPY_HOST_PTR, hostbuf=array)
 
     def _empty(self, nbytes: int) -> cl.Buffer:
+        self._plans.clear()
         device = self.device.info.device
         if nbytes > device.max_mem_alloc_size:
             # refused here, with a message, rather than by the OpenCL runtime (or not at all)
@@ -308,9 +319,10 @@ class Renderer:
 
     def _launch(self, stage: str, source: str, name: str, options: Sequence[str], global_size: int,
                 local_size: int, *args: object) -> None:
-        """Enqueues kernel `name` of `source` built with `options`. The Renderer launches kernels of its own, made
-        from the device's built programs: a pyopencl kernel keeps its arguments, and setting them costs about
-        4 us each (setup's twenty, 80 us of every frame), so they are set again only where one has changed."""
+        """Adds kernel `name` of `source` built with `options` to the frame's steps. The Renderer launches
+        kernels of its own, made from the device's built programs: a pyopencl kernel keeps its arguments, and
+        setting them costs about 4 us each (setup's twenty, 80 us), so they are set again only where one has
+        changed."""
         key = (source, name, tuple(options))
         kernel, last_args = self._kernels.pop(key, (None, ()))
         if kernel is None:
@@ -320,11 +332,24 @@ class Renderer:
         self._kernels[key] = (kernel, args)
         if len(self._kernels) > PROGRAM_CACHE_SIZE:
             self._kernels.popitem(last=False)
-        self._record(stage, cl.enqueue_nd_range_kernel(self.device.queue, kernel, (global_size,), (local_size,)))
+        self._steps.append((stage, lambda queue: cl.enqueue_nd_range_kernel(queue, kernel, (global_size,),
+                                                                             (local_size,))))
 
     def _record(self, stage: str, event: cl.Event) -> None:
         if self.device.profile:
             self._timeline.append((stage, event))
+
+    def _plan(self, variant: Variant, raster_options: list[str], image_buffer: cl.Buffer, pitch: int) -> list[_Step]:
+        """The frame's commands up to the readback, made once and kept until a buffer changes."""
+        key = (variant, tuple(raster_options))
+        if key not in self._plans:
+            self._steps = []
+            self._transform(variant)
+            self._setup(variant)
+            self._bin(variant)
+            self._raster(raster_options, image_buffer, pitch)
+            self._plans[key] = self._steps
+        return self._plans[key]
 
     def _frame(self, variant: Variant, raster_options: list[str], dtype: type,
                shape: tuple[int, ...]) -> np.ndarray:
@@ -335,11 +360,11 @@ class Renderer:
         image_buffer, pitch = self._image_buffer(np.dtype(dtype))
         while True:
             self._timeline = []
-            self._transform(variant)
-            self._setup(variant)
-            self._bin(variant)
-            self._raster(raster_options, image_buffer, pitch)
             queue, n_tiles = self.device.queue, self.tiles_x * self.tiles_y
+            for stage, enqueue in self._plan(variant, raster_options, image_buffer, pitch):
+                event = enqueue(queue)
+                if stage:
+                    self._record(stage, event)
             result = np.empty(shape, dtype=dtype)
             # the image first, then the counts, none blocking: the host wakes once, when the in-order queue has
             # run everything (waking for the counts before the image's copy cost 0.25 ms of every frame)
@@ -416,10 +441,10 @@ class Renderer:
 
     def _setup(self, variant: Variant) -> None:
         """Triangle setup, which also counts each screen triangle in the tiles it may cover."""
-        queue = self.device.queue
         out = self.scene.output
         guard_x, guard_y = GUARD_PX / (out.width / 2.0), GUARD_PX / (out.height / 2.0)
-        cl.enqueue_fill_buffer(queue, self._counters, np.int32(0), 0, 4 * (1 + self.tiles_x * self.tiles_y))
+        counters, nbytes = self._counters, 4 * (1 + self.tiles_x * self.tiles_y)
+        self._steps.append((None, lambda queue: cl.enqueue_fill_buffer(queue, counters, np.int32(0), 0, nbytes)))
         self._launch("setup", "setup.cl", "setup_triangles", variant.setup_options(), _padded(self.n_tris), GROUP,
                      np.int32(self.n_tris), self._faces, self._clip, self._face_normals, self._xforms,
                      np.int32(out.width), np.int32(out.height), self._origin, np.int32(self.width),

@@ -45,6 +45,25 @@ def test_renderers_sharing_a_device_keep_their_own_kernel_arguments(device):
     np.testing.assert_array_equal(other.render(), Renderer(large, device=device).render())
 
 
+def test_frames_of_every_variant_interleaved_with_updates_are_a_fresh_renderers(device):
+    # A Renderer keeps each variant's commands, kernel arguments set, until a buffer changes; the variants share
+    # kernels (setup, binning). Every method and output, interleaved, before and after the camera and a light
+    # move, must draw what a new Renderer draws.
+    scene = torus_scene(32)
+    renderer = Renderer(scene, device=device)
+    camera = Camera(eye=(2.0, 1.0, 2.0), target=(0.0, 0.2, 0.0), fov_y=40.0)
+    lights = list(scene.lights)
+    lights[1] = dataclasses.replace(lights[1], position=(-1.0, 3.0, 1.0))
+    for current in (scene, dataclasses.replace(scene, camera=camera, lights=tuple(lights))):
+        fresh = Renderer(current, device=device)
+        for method in ("flat", "gouraud", "phong"):
+            for dtype in (np.float32, np.uint8):
+                np.testing.assert_array_equal(renderer.render(method=method, dtype=dtype),
+                                              fresh.render(method=method, dtype=dtype), err_msg=f"{method} {dtype}")
+            np.testing.assert_array_equal(renderer.triangle_ids(method=method), fresh.triangle_ids(method=method))
+        renderer.update(camera=camera, lights=lights)
+
+
 def test_new_kinds_of_light_rebuild_only_the_specialized_kernels(device):
     scene = torus_scene(32)
     one_light = [Light("directional", direction=(0.0, 1.0, 0.0))]
