@@ -5,6 +5,7 @@
 #ifndef CLSHADE_BIN_H
 #define CLSHADE_BIN_H
 
+#include "hints.h"
 #include "raster_tri.h"
 
 /* Setup's word per screen-triangle slot, for the bin stage: the tiles the slot's triangle may cover where they
@@ -59,7 +60,7 @@ int tile_touches_triangle(const edge_t e[3], int tx, int ty)
 
 /* The slot word of a screen triangle whose pixel range (covered_pixel_range(), not empty) this is. A range inside
  * one tile needs no edge tests: the raster stage's are exact. */
-int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
+ALWAYS_INLINE int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
 {
     int tx = pixels.x / TILE_W, ty = pixels.y / TILE_H;
     int wide = pixels.z / TILE_W - tx, tall = pixels.w / TILE_H - ty;
@@ -78,7 +79,7 @@ int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
 }
 
 /* bin_in_tile() for each tile of a block word */
-void bin_in_block(int word, int slot, int tiles_x, const bins_t *bins)
+ALWAYS_INLINE void bin_in_block(int word, int slot, int tiles_x, const bins_t *bins)
 {
     int first = word & ((1 << BLOCK_MASK_SHIFT) - 1), mask = word >> BLOCK_MASK_SHIFT & 15;
     int front = (word & BLOCK_FRONT_BIT) != 0;
