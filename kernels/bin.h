@@ -58,23 +58,18 @@ int tile_touches_triangle(const edge_t e[3], int tx, int ty)
            tile_touches_edge(&e[2], x0, y0, x1, y1);
 }
 
-/* The slot word of a screen triangle whose pixel range (covered_pixel_range(), not empty) this is. A range inside
- * one tile needs no edge tests: the raster stage's are exact. */
+/* The slot word of a screen triangle whose pixel range (covered_pixel_range(), not empty) this is. A block word
+ * lists every tile of the range, with no edge tests: the raster stage's are exact, and a triangle that spans two
+ * tiles nearly always touches both. Testing each tile against the edges (a corner triangle may miss one of four)
+ * took 13 % of setup's time and saved the raster stage less (frames 2-3 % slower at 640x480 and 69k triangles,
+ * within 1 % at 1.1M). */
 ALWAYS_INLINE int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
 {
     int tx = pixels.x / TILE_W, ty = pixels.y / TILE_H;
     int wide = pixels.z / TILE_W - tx, tall = pixels.w / TILE_H - ty;
     if (wide > 1 || tall > 1)
         return SLOT_MANY_TILES;
-    int mask = 1;
-    if (wide || tall) {
-        edge_t e[3];
-        triangle_edges(rt, e);
-        mask = 0;
-        for (int k = 0; k < 4; ++k)
-            if (k % 2 <= wide && k / 2 <= tall && tile_touches_triangle(e, tx + k % 2, ty + k / 2))
-                mask |= 1 << k;
-    }
+    int mask = 1 | wide << 1 | tall << 2 | (wide & tall) << 3;   /* wide, tall: 0 or 1 */
     return (RT_FRONT_FACE(*rt) ? BLOCK_FRONT_BIT : 0) | mask << BLOCK_MASK_SHIFT | (ty * tiles_x + tx);
 }
 
