@@ -16,6 +16,7 @@
 #define CLSHADE_LIGHTING_H
 
 #include "types.h"
+#include "hints.h"
 #include "lanes.h"
 
 #ifdef N_LIGHTS
@@ -100,9 +101,11 @@ real_lanes attenuation(float4 abc, real_lanes d)
     return SELECT((real_lanes)REAL_MAX, 1 / denom, denom > (real)1 / REAL_MAX);
 }
 
-/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. */
-vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s, __global const light_t *lights,
-                      int n_lights)
+/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. Inlined
+ * (hints.h): called, with its vectors passed through the stack, it cost Phong frames 5-8 % and the light stages
+ * 9 %. */
+ALWAYS_INLINE vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s,
+                                    __global const light_t *lights, int n_lights)
 {
 #ifdef NO_AMBIENT
     vec3_lanes color = splat3(0);

@@ -153,8 +153,8 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 #endif
 
 /* shade_pixels() is inlined into the raster stage's loop for flat and Gouraud shading, whose colouring is short:
- * the call per LANES pixels cost Gouraud frames 2-5 %. Phong's lighting is long: inlined, its frames took 7-12 %
- * longer. */
+ * the call per LANES pixels cost Gouraud frames 2-5 %. Phong's is long: inlined, its frames took 1-2 % longer
+ * (7-12 % while illuminate() was a call of its own). */
 #ifdef METHOD_PHONG
 #define SHADE_PIXELS_INLINING
 #else
