@@ -20,9 +20,9 @@
 #define BLOCK_FRONT_BIT (1 << 28)
 
 /* Where binning puts a slot. Counting (setup, lists = 0) adds it to its tiles' counts. Listing (the bin stage)
- * writes it into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to the list's
- * offset), anything else from its end, at the back cursor (the next list's offset), so that each list holds its
- * front faces first, which the raster stage draws first (raster.cl says why). */
+ * writes it into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to
+ * the list's offset), anything else from its end, at the back cursor (the next list's offset), so that each list
+ * holds its front faces first, which the raster stage draws first (raster.cl says why). */
 typedef struct {
     __global volatile int *counters;       /* counting: triangles per tile; listing: the front cursors */
     __global volatile int *back_cursors;   /* listing only */

@@ -101,11 +101,18 @@ real_lanes attenuation(float4 abc, real_lanes d)
     return SELECT((real_lanes)REAL_MAX, 1 / denom, denom > (real)1 / REAL_MAX);
 }
 
-/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. Inlined
- * (hints.h): called, with its vectors passed through the stack, it cost Phong frames 5-8 % and the light stages
- * 9 %. */
-ALWAYS_INLINE vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s,
-                                    __global const light_t *lights, int n_lights)
+/* Phong shading's per-pixel lighting is inlined (hints.h): called, with its vectors passed through the stack, it
+ * cost Phong frames 5-8 %. The light stages call it: inlined there too they took 9 % less time, a small part of a
+ * frame, but Oclgrind 21.10 cannot run the result (an LLVM intrinsic its interpreter lacks). */
+#ifdef METHOD_PHONG
+#define ILLUMINATE_INLINING ALWAYS_INLINE
+#else
+#define ILLUMINATE_INLINING
+#endif
+
+/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. */
+ILLUMINATE_INLINING vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s,
+                                          __global const light_t *lights, int n_lights)
 {
 #ifdef NO_AMBIENT
     vec3_lanes color = splat3(0);
