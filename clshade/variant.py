@@ -1,10 +1,10 @@
 """A frame's variant: the state its kernels are built for, and the build options of each stage.
 
 Specialized kernels model only what the scene requires: the number and types of its direct lights are
-compile-time constants (unrolled, no type branches), a shared integer exponent is raised by repeated squaring,
-and the specular and ambient terms are compiled out where they cannot contribute. Past MAX_SPECIALIZED_LIGHTS
-direct lights the generic kernel (lights read from a buffer in a run-time loop) is used, so that the number of
-variants stays bounded.
+compile-time constants (unrolled, no type branches), the materials' integer exponents (up to four) are raised by
+unrolled repeated squaring (more by a loop over their bits), and the specular and ambient terms are compiled out
+where they cannot contribute. Past MAX_SPECIALIZED_LIGHTS direct lights the generic kernel (lights read from a
+buffer in a run-time loop) is used, so that the number of variants stays bounded.
 """
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ TILE_W = 32
 TILE_H = 32
 MAX_SPECIALIZED_LIGHTS = 8
 MAX_SQUARING_EXPONENT = 2 ** 24   # integers up to here are exact in float32; pow() takes larger ones
+MAX_SPECIALIZED_EXPONENTS = 4     # more integer exponents are raised by a loop over their bits
 
 
 @dataclass(frozen=True)
@@ -36,8 +37,8 @@ class Variant:
     kernels: str
     output: str                                  # "float32" or "uint8"
     light_types: Optional[tuple[int, ...]] = None  # specialized: each direct light's type; None: generic
-    exponent: Optional[int] = None               # specialized: the materials' shared integer exponent
-    integer_exponents: bool = False              # specialized: every material's exponent is an integer
+    exponents: Optional[tuple[int, ...]] = None  # specialized: the materials' integer exponents, each unrolled
+    integer_exponents: bool = False              # specialized: integers, more of them than that: a loop
     specular: bool = True                        # False: no ks or I_s is above 0, specular compiled out
     ambient: bool = True                         # False: no ambient light, ambient term compiled out
 
@@ -54,8 +55,9 @@ class Variant:
         return cls(**{**base.__dict__,
                       "light_types": tuple(LIGHT_POINT if light.type == "point" else LIGHT_DIRECTIONAL
                                            for light in direct),
-                      "exponent": int(next(iter(exponents))) if integer and len(exponents) == 1 else None,
-                      "integer_exponents": integer and len(exponents) > 1,
+                      "exponents": (tuple(sorted(int(e) for e in exponents))
+                                    if integer and len(exponents) <= MAX_SPECIALIZED_EXPONENTS else None),
+                      "integer_exponents": integer and len(exponents) > MAX_SPECIALIZED_EXPONENTS,
                       "specular": any(max(m.ks) > 0 for m in materials) and any(max(l.specular) > 0 for l in direct),
                       "ambient": any(light.type == "ambient" and max(light.color) > 0 for light in scene.lights)})
 
@@ -74,8 +76,8 @@ class Variant:
         if self.light_types is not None:
             options += [f"-DN_LIGHTS={len(self.light_types)}",
                         f"-DLIGHT_TYPES={','.join(str(t) for t in self.light_types)}"]
-        if self.exponent is not None:
-            options.append(f"-DSPEC_EXPONENT={self.exponent}")
+        for index, exponent in enumerate(self.exponents or (), 1):
+            options.append(f"-DSPEC_EXPONENT_{index}={exponent}")
         if self.integer_exponents:
             options.append("-DSPEC_INTEGER")
         if not self.specular:

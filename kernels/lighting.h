@@ -8,8 +8,10 @@
  *                           LIGHT_POINT / LIGHT_DIRECTIONAL values) are compile-time constants, so the light
  *                           loop unrolls and each light's type branch folds away; without them (the generic
  *                           kernel) count and types are read at run time
- *   SPEC_EXPONENT           every material's exponent is this integer: repeated squaring, unrolled
- *   SPEC_INTEGER            every material's exponent is an integer: repeated squaring over its bits
+ *   SPEC_EXPONENT_1 .. _4   the materials' exponents are these integers (up to 4): each raised by repeated
+ *                           squaring, unrolled, and a lane takes its own
+ *   SPEC_INTEGER            every material's exponent is an integer, of more than 4: repeated squaring over
+ *                           each one's bits
  *   NO_SPECULAR             every ks (or every light's I_s) is 0: no specular code
  *   NO_AMBIENT              the scene has no ambient light: no ambient term */
 #ifndef CLSHADE_LIGHTING_H
@@ -50,17 +52,35 @@ surface_lanes uniform_surface(__global const material_t *m)
     return s;
 }
 
-#if defined(SPEC_EXPONENT)
-/* x^k for the compile-time integer k >= 0 by repeated squaring: log2(k) multiplies, unrolled, far cheaper than
- * pow's exp and log */
-real_lanes power_by_squaring(real_lanes x)
+#if defined(SPEC_EXPONENT_1)
+/* x^exponent for a compile-time integer exponent >= 0 by repeated squaring: log2(exponent) multiplies, unrolled
+ * (each call's exponent is a literal and the loop's bound a constant), far cheaper than pow's exp and log */
+ALWAYS_INLINE real_lanes power_of(real_lanes x, const int exponent)
 {
     real_lanes result = 1;
-    for (int k = SPEC_EXPONENT; k > 0; k >>= 1) {
-        if (k & 1)
+    for (int bit = 0; bit < 25 && exponent >> bit != 0; ++bit) {   /* exponents are below 2^25 */
+        if (exponent >> bit & 1)
             result *= x;
         x *= x;
     }
+    return result;
+}
+
+/* x^e where each lane's e is one of the scene's exponents: every one raised unrolled, each lane taking its own.
+ * With two exponents (the built-in scene's 48 and 8) Phong frames took 3-4 % less than with the loop over e's
+ * bits below, which gives the same bits: the same products in the same order. */
+real_lanes power_by_squaring(real_lanes x, real_lanes e)
+{
+    real_lanes result = power_of(x, SPEC_EXPONENT_1);
+#ifdef SPEC_EXPONENT_2
+    result = SELECT(result, power_of(x, SPEC_EXPONENT_2), e == (real)SPEC_EXPONENT_2);
+#endif
+#ifdef SPEC_EXPONENT_3
+    result = SELECT(result, power_of(x, SPEC_EXPONENT_3), e == (real)SPEC_EXPONENT_3);
+#endif
+#ifdef SPEC_EXPONENT_4
+    result = SELECT(result, power_of(x, SPEC_EXPONENT_4), e == (real)SPEC_EXPONENT_4);
+#endif
     return result;
 }
 #elif defined(SPEC_INTEGER)
@@ -83,9 +103,7 @@ real_lanes power_by_squaring(real_lanes x, real_lanes e)
 real_lanes specular_power(real_lanes x, real_lanes e)
 {
     x = max(x, (real)0);
-#if defined(SPEC_EXPONENT)
-    return power_by_squaring(x);
-#elif defined(SPEC_INTEGER)
+#if defined(SPEC_EXPONENT_1) || defined(SPEC_INTEGER)
     return power_by_squaring(x, e);
 #else
     /* x = 0: 0^0 = 1 and 0^e = 0 for e > 0, chosen apart because powr and native_powr leave x = 0 undefined */

@@ -4,6 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+import clshade.variant
 from clshade import DeviceError, Renderer, compare
 from clshade.device import PROGRAM_CACHE_SIZE
 from clshade.reference import render_reference
@@ -52,18 +53,21 @@ def test_past_the_light_limit_the_generic_kernel_is_used(device):
     assert compare(renderer.render(), render_reference(renderer.scene)).ssim > 0.999
 
 
-@pytest.mark.parametrize("exponents, shared, integer", [
-    ((24.0, 24.0), 24, False),    # one exponent for every mesh: unrolled at compile time
-    ((24.0, 7.0), None, True),    # integers: squaring over the bits at run time
-    ((24.0, 7.5), None, False),   # not an integer: pow
-    ((0.0, 0.0), 0, False),       # 0^0 = 1 where lit
+@pytest.mark.parametrize("exponents, unrolled, looped, limit", [
+    ((24.0, 24.0), (24,), False, 4),     # one exponent for every mesh: unrolled at compile time
+    ((24.0, 7.0), (7, 24), False, 4),    # two: both unrolled, each lane taking its own
+    ((24.0, 7.0), None, True, 1),        # past the limit: squaring over each one's bits at run time
+    ((24.0, 7.5), None, False, 4),       # not an integer: pow
+    ((0.0, 0.0), (0,), False, 4),        # 0^0 = 1 where lit
 ])
-def test_integer_exponents_are_raised_by_repeated_squaring(device, exponents, shared, integer):
+def test_integer_exponents_are_raised_by_repeated_squaring(device, monkeypatch, exponents, unrolled, looped, limit):
+    monkeypatch.setattr(clshade.variant, "MAX_SPECIALIZED_EXPONENTS", limit)
     scene = with_materials(torus_scene(48), *(Material(kd=(0.6, 0.3, 0.2), ks=(0.6, 0.6, 0.6), shininess=e,
                                                        blinn_shininess=e) for e in exponents))
-    renderer = assert_specialized_draws_the_generic_image(scene, device)
-    variant = renderer.variant()
-    assert (variant.exponent, variant.integer_exponents) == (shared, integer)
+    for method in ("gouraud", "phong"):
+        renderer = assert_specialized_draws_the_generic_image(scene, device, method)
+        variant = renderer.variant()
+        assert (variant.exponents, variant.integer_exponents) == (unrolled, looped)
 
 
 def test_terms_that_cannot_contribute_are_compiled_out(device):
