@@ -343,6 +343,8 @@ class Renderer:
         """The frame's commands up to the readback, made once and kept until a buffer changes."""
         key = (variant, tuple(raster_options))
         if key not in self._plans:
+            if len(self._plans) >= PROGRAM_CACHE_SIZE:   # as many as the variants they were made for
+                self._plans.clear()
             self._steps = []
             self._transform(variant)
             self._setup(variant)
