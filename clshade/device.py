@@ -21,6 +21,7 @@ import pyopencl as cl
 from clshade.errors import DeviceError
 
 DEVICE_ENV = "CLSHADE_DEVICE"
+KERNEL_DIR_ENV = "CLSHADE_KERNEL_DIR"   # kernel_dir()'s override, for development
 PROGRAM_CACHE_SIZE = 64   # built kernels kept per context: a variant is five, and the stages share many
 
 
@@ -99,7 +100,15 @@ def choose_device(name: Optional[str] = None) -> DeviceInfo:
 
 
 def kernel_dir() -> Path:
-    """The OpenCL sources: inside the installed package, or the source tree's kernels/."""
+    """The OpenCL sources: inside the installed package, or the source tree's kernels/.
+
+    A development aid: the environment variable CLSHADE_KERNEL_DIR names a directory of sources used instead
+    (bench/mutants.py points it at deliberately broken copies to check that the tests catch them)."""
+    override = os.environ.get(KERNEL_DIR_ENV)
+    if override:
+        if not Path(override).is_dir():
+            raise DeviceError(f"{KERNEL_DIR_ENV}={override}: no such directory of kernel sources")
+        return Path(override)
     packaged = Path(str(resources.files("clshade"))) / "kernels"
     if packaged.is_dir():
         return packaged

@@ -1,6 +1,8 @@
 """Small scenes built in code for the tests (the tests never read ../shared)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from clshade.meshes import make_mesh
@@ -33,10 +35,20 @@ THREE_LIGHTS = (
 )
 
 
-def torus_scene(size: int = 256, **shading) -> Scene:
+@functools.lru_cache(maxsize=None)
+def torus_meshes():
+    """The torus scene's meshes, made once: every torus scene then shares their arrays, and so the reference's
+    rasterization of them (tests/matching.py keys it on the arrays)."""
     ring = make_mesh("torus", *torus(64, 32),
                      material=Material(kd=(0.7, 0.3, 0.2), ks=(0.5, 0.5, 0.5), shininess=24.0,
                                        blinn_shininess=96.0))
     ball = make_mesh("sphere", *uv_sphere(24, 48, 0.45), material=Material(kd=(0.2, 0.5, 0.8)))
-    return scene_of([ring, ball], THREE_LIGHTS, width=size, height=size, eye=(0.3, 1.8, 2.6), fov_y=50.0,
+    for mesh in (ring, ball):   # shared by every test: none may change them in place
+        for array in (mesh.positions, mesh.faces, mesh.vertex_normals, mesh.face_normals, mesh.matrix):
+            array.flags.writeable = False
+    return ring, ball
+
+
+def torus_scene(size: int = 256, **shading) -> Scene:
+    return scene_of(torus_meshes(), THREE_LIGHTS, width=size, height=size, eye=(0.3, 1.8, 2.6), fov_y=50.0,
                     background=(0.1, 0.1, 0.1), **shading)

@@ -1,35 +1,28 @@
-"""The kernels against the independent float64 reference renderer, for every method x model, and the three
-kinds of normals."""
+"""The kernels against the independent float64 reference renderer, for every method x model and the three
+kinds of normals: the same triangle at every pixel and the same colour there (tests/matching.py)."""
 import pytest
 
 from clshade import Renderer, compare
 from clshade.meshes import make_mesh
 from clshade.procedural import uv_sphere
-from clshade.reference import render_reference
 from clshade.scene import Material
+from tests.matching import assert_matches_reference
 from tests.scenes import THREE_LIGHTS, scene_of, torus_scene
-
-# Phong shading with precise math must match at 0.999 (the issue's bar); flat and Gouraud images have hard
-# colour steps where a one-ulp difference can flip a pixel's triangle, so they get the same bar on SSIM only.
-MIN_SSIM = 0.999
 
 
 @pytest.fixture(scope="module")
 def scene():
-    return torus_scene(256)
+    return torus_scene(160)
 
 
 @pytest.mark.parametrize("model", ["phong", "blinn-phong"])
 @pytest.mark.parametrize("method", ["flat", "gouraud", "phong"])
 def test_every_method_and_model_matches_the_reference(device, scene, method, model):
-    image = Renderer(scene, device=device).render(method=method, model=model)
-    result = compare(image, render_reference(scene, method=method, model=model))
-    assert result.ssim >= MIN_SSIM, result
+    assert_matches_reference(Renderer(scene, device=device), method=method, model=model)
 
 
 def test_unrenormalized_normals_match_the_reference(device, scene):
-    image = Renderer(scene, device=device).render(renormalize=False)
-    assert compare(image, render_reference(scene, renormalize=False)).ssim >= MIN_SSIM
+    assert_matches_reference(Renderer(scene, device=device), renormalize=False)
 
 
 def sphere(normals: str, vertex_normals=None):
@@ -44,8 +37,9 @@ def test_face_vertex_and_file_normals(device):
     for label, mesh in [("vertex", sphere("vertex")), ("face", sphere("face")),
                         ("file", sphere("file", positions)), ("inward", sphere("file", -positions))]:
         scene = scene_of([mesh], THREE_LIGHTS, width=96, height=96, method="phong")
-        images[label] = Renderer(scene, device=device).render()
-        assert compare(images[label], render_reference(scene)).ssim >= MIN_SSIM, label
+        renderer = Renderer(scene, device=device)
+        images[label] = renderer.render()
+        assert_matches_reference(renderer)
     # a sphere's exact normals are its positions: "file" with them is the smooth image, "face" is faceted
     assert compare(images["vertex"], images["file"]).ssim > 0.99
     assert compare(images["vertex"], images["face"]).ssim < 0.99

@@ -1,4 +1,5 @@
 """The command line: render, compare, info, and one-line errors with exit code 2."""
+import re
 import subprocess
 import sys
 
@@ -56,14 +57,64 @@ def test_render_writes_png_and_npy_that_agree(scene_file, tmp_path, capsys):
     np.testing.assert_array_equal(np.asarray(Image.open(png)), to_uint8(image))
 
 
-def test_compare_prints_ssim_psnr_and_max_error(scene_file, tmp_path, capsys):
-    a, b = tmp_path / "a.png", tmp_path / "b.npy"
-    assert main(["render", str(scene_file), "-o", str(a)]) == 0
-    assert main(["render", str(scene_file), "--npy", str(b), "--method", "flat"]) == 0
+def render_npy(tmp_path, *args) -> np.ndarray:
+    path = tmp_path / f"frame{len(list(tmp_path.iterdir()))}.npy"
+    assert main(["render", *map(str, args), "--npy", str(path)]) == 0
+    return np.load(path)
+
+
+@pytest.mark.parametrize("flags, options", [
+    (["--method", "flat"], {"method": "flat"}),
+    (["--method", "gouraud"], {"method": "gouraud"}),
+    (["--model", "blinn-phong"], {"model": "blinn-phong"}),
+    (["--no-renormalize"], {"renormalize": False}),
+])
+def test_each_shading_flag_changes_the_image_as_its_option_does(tmp_path, flags, options):
+    # the built-in scene at a size where the torus's facets show, so every one of these options shows
+    from clshade import render
+    from clshade.default_scene import default_scene
+    default = render_npy(tmp_path, "--size", "96x72")
+    flagged = render_npy(tmp_path, "--size", "96x72", *flags)
+    np.testing.assert_array_equal(flagged, render(default_scene(96, 72), **options))
+    assert np.abs(flagged - default).max() > 0.02, f"{flags} left the image as it was"
+
+
+# a counter-clockwise triangle in front of a clockwise one (seen from its back): culling removes the second
+CULL_SCENE = SCENE.replace("""vertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]
+faces = [[0, 1, 2]]""", """vertices = [[-1, -1, 0], [0, -1, 0], [-0.5, 1, 0], [0, -1, 0], [1, -1, 0], [0.5, 1, 0]]
+faces = [[0, 1, 2], [3, 5, 4]]""").replace("height = 16", "height = 16\nbackground = [0.2, 0.3, 0.4]") + """
+[[light]]
+type = "ambient"
+color = [0.3, 0.3, 0.3]
+"""
+
+
+def test_cull_back_removes_the_back_facing_triangle(tmp_path):
+    path = tmp_path / "cull.toml"
+    path.write_text(CULL_SCENE)
+    from clshade import Renderer, load_scene
+    ids = {cull: Renderer(load_scene(path), cull=cull).triangle_ids() for cull in ("none", "back")}
+    images = {cull: render_npy(tmp_path, path, "--cull", cull) for cull in ("none", "back")}
+    assert {0, 1} <= set(np.unique(ids["none"])) and 1 not in np.unique(ids["back"])
+    np.testing.assert_array_equal(images["back"][ids["none"] == 0], images["none"][ids["none"] == 0])
+    back_facing = ids["none"] == 1
+    assert (images["back"][back_facing] == images["back"][0, 0]).all(), "culled pixels show the background"
+    assert (images["none"][back_facing] != images["back"][0, 0]).any()
+
+
+def test_compare_prints_the_values_of_ssim_psnr_and_max_error(tmp_path, capsys):
+    # two flat images 0.1 apart: PSNR 20 log10(1 / 0.1) = 20 dB, max error 0.1, and SSIM with no variance is
+    # (2 mu_a mu_b + C1) / (mu_a^2 + mu_b^2 + C1), C1 = 0.01^2: 0.6001 / 0.6101
+    a, b = tmp_path / "a.npy", tmp_path / "b.npy"
+    np.save(a, np.full((16, 16, 3), 0.5, dtype=np.float32))
+    np.save(b, np.full((16, 16, 3), 0.6, dtype=np.float32))
     capsys.readouterr()
     assert main(["compare", str(a), str(b)]) == 0
     out = capsys.readouterr().out
-    assert "SSIM" in out and "PSNR" in out and "max abs error" in out
+    ssim, psnr, max_abs = (float(value) for value in re.findall(r"[-+]?\d+\.\d+", out))
+    assert abs(ssim - 0.6001 / 0.6101) < 1e-5 and abs(psnr - 20.0) < 1e-3 and abs(max_abs - 0.1) < 1e-6, out
+    assert main(["compare", str(a), str(a)]) == 0
+    assert "SSIM 1.000000" in capsys.readouterr().out
 
 
 def test_info_lists_devices_and_the_chosen_one(capsys):

@@ -21,12 +21,13 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 import pytest
 
-from clshade import Renderer, compare, load_scene
+from clshade import Renderer, load_scene
 from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.procedural import grid_faces, torus, uv_sphere
-from clshade.reference import coverage_reference, render_reference
+from clshade.reference import Visibility, coverage_reference, rasterize_reference, render_reference, shade_reference
 from clshade.scene import Light, Material, Mesh, Scene
+from tests.matching import MAX_TIE_FRACTION, match_arrays
 from tests.scenes import QUAD, scene_of
 
 METHODS = ("flat", "gouraud", "phong")
@@ -37,10 +38,10 @@ BUILDS = ("precise", "fast")
 # hand-sized scenes no pixel centre lies within rounding of an edge, so what is left is the lighting's rounding
 # (about 1e-6), far below 2e-3 (half an 8-bit step). Fast math computes lengths and powers with native_sqrt and
 # native_powr, whose accuracy OpenCL leaves to the implementation: 2e-2 (five 8-bit steps). The larger 48 x 48
-# torus images are compared by SSIM instead: with many edges, a one-ulp difference may give a pixel to the
-# neighbouring triangle (a hard colour step in flat and Gouraud shading).
+# torus images have many edges, where a one-ulp difference may give a pixel to the neighbouring triangle (a
+# hard colour step in flat and Gouraud shading): they are held to the reference's triangle ids, those near-ties
+# counted, and to MAX_ABS on the pixels whose triangles agree (tests/matching.py).
 MAX_ABS = {"precise": 2e-3, "fast": 2e-2}
-MIN_SSIM = {"precise": 0.99, "fast": 0.98}
 # A case's own result is a value the equations give in closed form; this allows for the float32 rounding of
 # the lighting sum (precise) and for native_ functions (fast).
 EXACT = {"precise": 1e-5, "fast": 1e-4}
@@ -532,10 +533,15 @@ def pixel_as_in(build_scene: Callable[[], Scene], at=CENTRE) -> Check:
     return check
 
 
-def same_scene_as(build_scene: Callable[[], Scene], min_ssim: float = 0.995) -> Check:
+def same_scene_as(build_scene: Callable[[], Scene]) -> Check:
+    """The kernels draw the same triangles, within the reference tolerance, as for `build_scene` (the same
+    picture at the origin and unit scale)."""
     def check(frame: Frame) -> None:
-        result = compare(frame.image, frame.render(build_scene))
-        assert result.ssim >= min_ssim, f"{frame.where()}: against {build_scene}: {result}"
+        other = renderer_for(frame.renderer.device, build_scene)
+        result = match_arrays(frame.image, frame.ids, frame.render(build_scene),
+                              other.triangle_ids(math=frame.build))
+        assert result.id_mismatches <= MAX_TIE_FRACTION * result.covered, f"{frame.where()}: {result}"
+        assert result.max_abs <= MAX_ABS[frame.build], f"{frame.where()}: against {build_scene}: {result}"
     return check
 
 
@@ -554,7 +560,7 @@ def saturated_or_ambient(material: Material, lights) -> Check:
 def each_pixel_from_one_mesh(*scenes: Callable[[], Scene]) -> Check:
     """Every covered pixel is one of the meshes, drawn alone by the reference, within the reference tolerance."""
     def check(frame: Frame) -> None:
-        alone = [reference_image(build_scene, frame.method, frame.model) for build_scene in scenes]
+        alone = [reference_frame(build_scene, frame.method, frame.model)[0] for build_scene in scenes]
         error = np.min([np.abs(frame.image - image).max(axis=-1) for image in alone], axis=0)
         bad = frame.covered & (error > MAX_ABS[frame.build])
         assert not bad.any(), (f"{frame.where()}: {bad.sum()} pixels match no mesh drawn alone, first (row, col) "
@@ -628,8 +634,9 @@ def coverage_as_in(build_scene: Callable[[], Scene]) -> Callable[[np.ndarray], N
 class Case:
     """One row of docs/robustness.md: a scene, and what clshade must do with it.
 
-    metric: how the image is compared with the float64 reference ("max_abs", "ssim", or None where the result
-    is defined only up to rounding, e.g. z-fighting); expect: the case's own documented result;
+    metric: how the image is compared with the float64 reference ("max_abs" over every pixel; "ids": the
+    reference's triangle at every pixel but counted near-ties, and max abs where they agree; or None where the
+    result is defined only up to rounding, e.g. z-fighting); expect: the case's own documented result;
     coverage: None, or checks of coverage_counts() after it has been compared with coverage_reference().
     """
 
@@ -715,11 +722,11 @@ CASES = [
     Case("beyond-far", beyond_far, (draws_nothing,), coverage=(no_pixel,)),
     Case("crossing-far", crossing_far, coverage=()),
     # precision
-    Case("offset-1e5", P(offset_scene, (1e5, -1e5, 1e5)), (same_scene_as(offset_scene),), metric="ssim"),
-    Case("offset-1e6", P(offset_scene, (1e6, 1e6, -1e6)), (same_scene_as(offset_scene),), metric="ssim"),
+    Case("offset-1e5", P(offset_scene, (1e5, -1e5, 1e5)), (same_scene_as(offset_scene),), metric="ids"),
+    Case("offset-1e6", P(offset_scene, (1e6, 1e6, -1e6)), (same_scene_as(offset_scene),), metric="ids"),
     Case("offset-1e6-by-matrix", P(offset_scene, (-1e6, 1e6, 1e6), by_matrix=True), (same_scene_as(offset_scene),),
-         metric="ssim"),
-    Case("tiny-1e-5", P(offset_scene, scale=1e-5), (same_scene_as(offset_scene),), metric="ssim"),
+         metric="ids"),
+    Case("tiny-1e-5", P(offset_scene, scale=1e-5), (same_scene_as(offset_scene),), metric="ids"),
     # depth ties
     Case("identical-triangles-two-meshes", identical_meshes,
          (same_image_as(P(identical_meshes, 1)), a_fresh_renderer_gives_the_same_bits)),
@@ -749,8 +756,15 @@ def scene(build_scene: Callable[[], Scene]) -> Scene:
 
 
 @functools.lru_cache(maxsize=None)
-def reference_image(build_scene: Callable[[], Scene], method: str, model: str) -> np.ndarray:
-    return render_reference(scene(build_scene), method=method, model=model)
+def reference_frame(build_scene: Callable[[], Scene], method: str, model: str) -> tuple[np.ndarray, np.ndarray]:
+    """The reference's image and triangle ids."""
+    visibility = reference_visibility(build_scene)
+    return shade_reference(scene(build_scene), visibility, method=method, model=model), visibility.triangle
+
+
+@functools.lru_cache(maxsize=None)
+def reference_visibility(build_scene: Callable[[], Scene]) -> Visibility:
+    return rasterize_reference(scene(build_scene))
 
 
 def renderer_for(device, build_scene: Callable[[], Scene]) -> Renderer:
@@ -764,13 +778,14 @@ def renderer_for(device, build_scene: Callable[[], Scene]) -> Renderer:
 
 
 def assert_agrees_with_reference(frame: Frame) -> None:
-    reference = reference_image(frame.case.scene, frame.method, frame.model)
+    reference, reference_ids = reference_frame(frame.case.scene, frame.method, frame.model)
+    tolerance = (frame.case.max_abs or MAX_ABS)[frame.build]
     if frame.case.metric == "max_abs":
-        tolerance = (frame.case.max_abs or MAX_ABS)[frame.build]
         assert_close(frame.image, reference, tolerance, f"{frame.where()}: against the reference")
-    elif frame.case.metric == "ssim":
-        result = compare(frame.image, reference)
-        assert result.ssim >= MIN_SSIM[frame.build], f"{frame.where()}: against the reference: {result}"
+    elif frame.case.metric == "ids":
+        result = match_arrays(frame.image, frame.ids, reference, reference_ids)
+        assert result.id_mismatches <= MAX_TIE_FRACTION * result.covered, f"{frame.where()}: {result}"
+        assert result.max_abs <= tolerance, f"{frame.where()}: {result}"
 
 
 def near_an_edge(coverage: np.ndarray, pixels: int) -> np.ndarray:

@@ -5,9 +5,9 @@ import pytest
 
 from clshade import Renderer, compare
 from clshade.meshes import make_mesh
-from clshade.reference import render_reference
 from clshade.scene import Light, Material
 from tests.conftest import CPU_DEVICES
+from tests.matching import assert_matches_reference
 from tests.scenes import quad_mesh, scene_of, torus_scene
 
 AMBIENT = [Light("ambient", color=(1.0, 1.0, 1.0))]   # a pixel's colour is then its material's ka
@@ -85,12 +85,10 @@ def test_a_triangle_crossing_the_near_plane_is_clipped_not_dropped(device):
     lights = [Light("directional", direction=(0.2, 1.0, 0.3)), Light("ambient", color=(0.1, 0.1, 0.1))]
     scene = scene_of([floor], lights, width=48, height=48, eye=(0.0, 0.0, 3.0), target=(0.0, -0.3, 0.0),
                      near=0.5, fov_y=70.0)
-    image = Renderer(scene, device=device).render()
-    reference = render_reference(scene)
-    covered = image.sum(axis=2) > 0
+    renderer = Renderer(scene, device=device)
+    covered = renderer.triangle_ids() >= 0
     assert covered[-1].all(), "the bottom row sees the floor right in front of the near plane"
-    np.testing.assert_array_equal(covered, reference.sum(axis=2) > 0)
-    assert compare(image, reference).ssim > 0.999
+    assert_matches_reference(renderer)
 
 
 def test_same_scene_same_bits(device):

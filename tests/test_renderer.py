@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 import clshade
-from clshade import Renderer, SceneError, compare
+from clshade import Renderer, SceneError
 from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
-from clshade.reference import render_reference
 from clshade.scene import Camera, Light, Material
+from tests.matching import assert_matches_reference
 from tests.scenes import THREE_LIGHTS, scene_of, torus_scene
 
 
@@ -104,14 +104,15 @@ def test_render_options_and_size(device):
 
 
 @pytest.mark.parametrize("options", [{"precision": "float64"}, {"math": "fast"}, {"kernels": "generic"}])
-def test_every_shading_option_renders_the_same_picture(device, options):
-    scene = torus_scene(96)
-    renderer = Renderer(scene, device=device)
+def test_every_shading_option_renders_the_reference_picture(device, options):
+    # each option held to the reference, not to the default build: they share lighting.h, so agreeing with
+    # each other would prove no equation; fast math's native_ functions get 2e-2 (as in test_extremes)
+    renderer = Renderer(torus_scene(96), device=device)
     if options.get("precision") == "float64" and not device.has_fp64:
         with pytest.raises(clshade.DeviceError, match="cl_khr_fp64"):
             renderer.render(**options)
         return
-    assert clshade.compare(renderer.render(**options), renderer.render()).ssim > 0.999
+    assert_matches_reference(renderer, max_abs=2e-2 if "math" in options else 2e-3, **options)
 
 
 def test_a_frame_too_large_for_the_device_is_refused_before_allocating(device, monkeypatch):
@@ -141,4 +142,4 @@ def test_frames_that_outgrow_the_clipped_and_binned_buffers_are_drawn_again_larg
     first = renderer.render()
     assert renderer._overflow_capacity > start[0] and renderer._tile_list_capacity > start[1]
     np.testing.assert_array_equal(first, renderer.render())
-    assert compare(first, render_reference(scene)).ssim >= 0.999
+    assert_matches_reference(renderer)

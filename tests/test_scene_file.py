@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import copy
+import json
 import math
+import re
 import tempfile
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 import pytest
@@ -630,11 +632,42 @@ FUZZ_BASE = mutated((("output", "background"), [0, 0, 0.5]), (("camera", "up"), 
 FUZZ_BASE["mesh"].append({"path": "tetra.obj", "normals": "vertex"})
 
 
-def only_scene_errors(load) -> None:
+TOP_LEVEL = ("output", "camera", "shading", "mesh", "light")
+# a key path's first part: a bare key, or a quoted one (JSON spelling), which a long key has cut short by "..."
+MESSAGE = re.compile(r'scene\.toml: (?P<root>"(?:[^"\\]|\\.)*(?:"|\.\.\.)|[^.\[:\n]+)[^\n]*?: \S[^\n]*')
+
+
+def spelled(key: str, root: str) -> bool:
+    """Whether a message's key `root` names `key`: bare, quoted, or quoted and cut short."""
+    quoted = json.dumps(key)
+    return root in (key, quoted) or (root.endswith("...") and quoted.startswith(root[:-3]))
+
+
+def only_scene_errors(load, keys: Iterable[str]) -> None:
+    """load() returns a Scene or raises a SceneError of the one message shape, `scene.toml: <key path>: <what>`,
+    on one line, whose key path starts at one of `keys` (the input's), a top-level table, or "invalid TOML"."""
     try:
         load()
-    except SceneError:
-        pass
+    except SceneError as error:
+        message = str(error)
+        match = MESSAGE.fullmatch(message)
+        assert match, f"not one line of the shape 'scene.toml: key: what': {message!r}"
+        root = match["root"]
+        assert root == "invalid TOML" or any(spelled(key, root) for key in (*TOP_LEVEL, *keys)), \
+            f"names no key of the input: {message!r}"
+        assert "Traceback" not in message and " object at 0x" not in message, message
+
+
+def toml_keys(text: str) -> list[str]:
+    """The keys a TOML text spells (before each "=" of a line, and in its table headers), bare or quoted."""
+    keys = []
+    for line in text.splitlines():
+        for part in re.split(r"[\[\].=]", line.split("=", 1)[0] if "=" in line else line):
+            part = part.strip()
+            keys.append(part)
+            if len(part) >= 2 and part[0] == part[-1] and part[0] in "\"'":
+                keys.append(part[1:-1])
+    return keys
 
 
 def key_paths(value: Any, path: tuple = ()) -> list[tuple]:
@@ -654,14 +687,14 @@ def test_fuzz_toml_text(text):
         path.write_text(text, encoding="utf-8", errors="surrogatepass")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            only_scene_errors(lambda: load_scene(path))
+            only_scene_errors(lambda: load_scene(path), toml_keys(text))
 
 
 @FUZZ
 @given(st.dictionaries(st.sampled_from(SCENE_KEYS[:5]) | st.text(max_size=4), VALUES, max_size=6))
 def test_fuzz_random_tables(table):
     with tempfile.TemporaryDirectory() as directory:
-        only_scene_errors(lambda: scene_from_table(table, Path(directory) / "scene.toml"))
+        only_scene_errors(lambda: scene_from_table(table, Path(directory) / "scene.toml"), table)
 
 
 @FUZZ
@@ -683,4 +716,4 @@ def test_fuzz_mutated_valid_scene(data):
     with tempfile.TemporaryDirectory() as directory:
         (Path(directory) / "tetra.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\n"
                                                    "f 1//1 3//1 2//1\nf 1//1 2//1 4//1\n")
-        only_scene_errors(lambda: scene_from_table(table, Path(directory) / "scene.toml"))
+        only_scene_errors(lambda: scene_from_table(table, Path(directory) / "scene.toml"), table)

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 import clshade.variant
-from clshade import DeviceError, Renderer, compare
+from clshade import DeviceError, Renderer
 from clshade.device import PROGRAM_CACHE_SIZE
-from clshade.reference import render_reference
 from clshade.scene import Material
 from clshade.variant import MAX_SPECIALIZED_LIGHTS
+from tests.matching import assert_matches_reference
 from tests.scenes import THREE_LIGHTS, torus_scene
 
 AMBIENT, POINT, DIRECTIONAL = THREE_LIGHTS
@@ -25,18 +25,26 @@ def with_materials(scene, *materials):
 
 
 def assert_specialized_draws_the_generic_image(scene, device, method="phong"):
+    """Both kernels held to the reference (they share lighting.h: agreeing with each other proves no equation),
+    and to each other far more tightly."""
     renderer = Renderer(scene, device=device, method=method)
     generic = renderer.render(kernels="generic")
     specialized = renderer.render(kernels="specialized")
     # repeated squaring and pow round differently: a few ulps, far below one 8-bit step
     assert np.abs(specialized - generic).max() < 2e-5
+    assert_matches_reference(renderer, kernels="specialized")
+    assert_matches_reference(renderer, kernels="generic")
     return renderer
 
 
+# the mixed rig's two point lights differ in position and attenuation, so neither of its terms is idle
+NEAR_LAMP = dataclasses.replace(POINT, position=(-1.0, 0.8, 1.2), diffuse=(0.5, 0.6, 0.4), attenuation=(0.5, 0.4, 0.3))
+
+
 @pytest.mark.parametrize("method", ["flat", "gouraud", "phong"])
-@pytest.mark.parametrize("lights", [[AMBIENT], [POINT], [DIRECTIONAL], [DIRECTIONAL, AMBIENT, POINT, POINT], []],
+@pytest.mark.parametrize("lights", [[AMBIENT], [POINT], [DIRECTIONAL], [DIRECTIONAL, AMBIENT, POINT, NEAR_LAMP], []],
                          ids=["ambient", "point", "directional", "mixed", "none"])
-def test_specialized_kernels_match_generic_ones(device, method, lights):
+def test_specialized_kernels_match_generic_ones_and_the_reference(device, method, lights):
     scene = with_lights(torus_scene(48), lights)
     renderer = assert_specialized_draws_the_generic_image(scene, device, method)
     variant = renderer.variant()
@@ -50,7 +58,7 @@ def test_past_the_light_limit_the_generic_kernel_is_used(device):
             for k in range(MAX_SPECIALIZED_LIGHTS + 1)]
     renderer = Renderer(with_lights(torus_scene(32), many), device=device)
     assert renderer.variant().light_types is None
-    assert compare(renderer.render(), render_reference(renderer.scene)).ssim > 0.999
+    assert_matches_reference(renderer)
 
 
 @pytest.mark.parametrize("exponents, unrolled, looped, limit", [
@@ -102,10 +110,10 @@ def test_float64_needs_the_fp64_extension(device, monkeypatch):
 
 @pytest.mark.parametrize("model", ["phong", "blinn-phong"])
 def test_fast_math_and_float64_stay_close_to_the_reference(device, model):
-    scene = torus_scene(128)
-    renderer = Renderer(scene, device=device, model=model)
-    reference = render_reference(scene, model=model)
+    renderer = Renderer(torus_scene(128), device=device, model=model)
     fast = renderer.render(math="fast")
-    assert np.isfinite(fast).all() and compare(fast, reference).ssim > 0.995
+    assert np.isfinite(fast).all()
+    # native_ functions' accuracy is the implementation's: 2e-2 (five 8-bit steps), as in test_extremes
+    assert_matches_reference(renderer, math="fast", max_abs=2e-2)
     if device.has_fp64:
-        assert compare(renderer.render(precision="float64"), reference).ssim > 0.999
+        assert_matches_reference(renderer, precision="float64")

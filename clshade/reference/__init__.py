@@ -27,11 +27,11 @@ import numpy as np
 
 from clshade.errors import SceneError
 from clshade.reference.geometry import _normalize_rows, _prepare, _Triangles, look_at, look_at_rotation, perspective
-from clshade.reference.raster import Visibility, _rasterize, _window, coverage_reference, rasterize_reference
+from clshade.reference.raster import Visibility, coverage_reference, rasterize_reference
 from clshade.scene import METHODS, MODELS, Light, Material, Scene
 
 __all__ = ["Visibility", "coverage_reference", "lighting", "look_at", "look_at_rotation", "perspective",
-           "rasterize_reference", "render_reference"]
+           "rasterize_reference", "render_reference", "render_reference_frame", "shade_reference"]
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -156,6 +156,24 @@ def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optio
     projection, but rasterizes and shades only the pixels inside it (a 128x128 crop of a 1920x1080 frame is
     quick). Raises ValueError for a crop that is not inside the image or has no pixels.
     """
+    return render_reference_frame(scene, method=method, model=model, renormalize=renormalize, crop=crop)[0]
+
+
+def render_reference_frame(scene: Scene, *, method: Optional[str] = None, model: Optional[str] = None,
+                           renormalize: Optional[bool] = None, crop: Optional[tuple[int, int, int, int]] = None
+                           ) -> tuple[np.ndarray, Visibility]:
+    """`render_reference`'s image and the visibility buffer it was shaded from, so that a test can hold the
+    kernels' triangle ids and colours to the same fragments."""
+    visibility = rasterize_reference(scene, crop=crop)
+    return shade_reference(scene, visibility, method=method, model=model, renormalize=renormalize), visibility
+
+
+def shade_reference(scene: Scene, visibility: Visibility, *, method: Optional[str] = None,
+                    model: Optional[str] = None, renormalize: Optional[bool] = None) -> np.ndarray:
+    """The shading half of `render_reference`: the image of a visibility buffer that `rasterize_reference`
+    made of this scene (or of a crop of it), (H, W, 3) float64. Rasterization depends only on the geometry,
+    the camera, the size and the cull mode, so one visibility buffer serves every method, model, light and
+    material (the tests shade one rasterization many ways)."""
     method = scene.shading.method if method is None else method
     model = scene.shading.model if model is None else model
     renormalize = scene.shading.renormalize if renormalize is None else renormalize
@@ -163,13 +181,10 @@ def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optio
         raise SceneError(f"{scene.name}: option method: expected one of {', '.join(METHODS)}, got {method!r}")
     if model not in MODELS:
         raise SceneError(f"{scene.name}: option model: expected one of {', '.join(MODELS)}, got {model!r}")
-
-    window = _window(scene, crop)
-    width, height = window.width, window.height
-    tris = _prepare(scene)
-    vis = _rasterize(scene, tris, window)
+    height, width = visibility.triangle.shape
     image = np.empty((width * height, 3))
     image[:] = np.asarray(scene.output.background, dtype=np.float64)
-    pixels, colours = _shade(tris, vis, _eye_relative_lights(scene), method, model, bool(renormalize))
+    pixels, colours = _shade(_prepare(scene), visibility, _eye_relative_lights(scene), method, model,
+                             bool(renormalize))
     image[pixels] = colours
     return image.reshape(height, width, 3)
