@@ -49,6 +49,7 @@ def _parser() -> argparse.ArgumentParser:
 
     info = commands.add_parser("info", help="OpenCL platforms and devices, and the one chosen")
     info.add_argument("--device", help="show which device this name selects")
+    info.add_argument("--probe", action="store_true", help="measure every device's probe frame again")
     return parser
 
 
@@ -89,17 +90,21 @@ def _compare(args: argparse.Namespace) -> None:
 
 def _info(args: argparse.Namespace) -> None:
     from clshade.device import DEVICE_ENV, choose_device, list_devices
+    from clshade.probe import cache_path, probe
 
     devices = list_devices()
     for info in devices:
         kind = "simulator" if info.is_simulator else "CPU" if info.is_cpu else "GPU/other"
         fp64 = ", fp64" if info.has_fp64 else ""
         print(f"[{info.index}] {info.label} ({kind}, {info.device.version.strip()}{fp64})")
+        # a simulator would take minutes over the probe frame
+        print("    not probed (a simulator: used only when named)" if info.is_simulator
+              else f"    {probe(info, refresh=args.probe)}")
     chosen = choose_device(args.device)
     print(f"chosen: [{chosen.index}] {chosen.label}")
-    print(f"rule: the newest PoCL among CPU devices, else the first CPU device, else the first device "
-          f"(simulators only when named); choose another with --device N|NAME or the environment variable "
-          f"{DEVICE_ENV}=N|NAME")
+    print(f"rule: the fastest device whose kernels build and run (its probe frame, measured once per machine and "
+          f"kept in {cache_path()}; --probe measures again), simulators only when named; choose another with "
+          f"--device N|NAME or the environment variable {DEVICE_ENV}=N|NAME")
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -1,15 +1,18 @@
 """OpenCL devices, contexts and kernel builds.
 
 Device rule (also printed by `clshade info`): the device named by `device=` / `--device` / the environment
-variable CLSHADE_DEVICE, else the CPU device of the newest PoCL (Debian's 3.1 beats PyPI's 3.0 on compute),
-else the first CPU device, else the first device; simulators (Oclgrind, a checker, not a renderer) only when
-named. A name is a device index as `clshade info` lists it, or a
-case-insensitive part of "platform version / device name".
+variable CLSHADE_DEVICE; else, where there is one device, that one; else the fastest of those whose kernels
+build and run, by a probe frame measured once per machine and cached (clshade.probe); else (none works) the CPU
+device of the newest PoCL, else the first CPU device, else the first device, whose error a frame then reports.
+Simulators (Oclgrind, a checker, not a renderer) are used only when named. A name is a device index as
+`clshade info` lists it, or a case-insensitive part of "platform version / device name".
 """
 from __future__ import annotations
 
 import os
 import re
+import threading
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass
 from importlib import resources
@@ -22,7 +25,7 @@ from clshade.errors import DeviceError
 
 DEVICE_ENV = "CLSHADE_DEVICE"
 KERNEL_DIR_ENV = "CLSHADE_KERNEL_DIR"   # kernel_dir()'s override, for development
-PROGRAM_CACHE_SIZE = 64   # built kernels kept per context: a variant is five, and the stages share many
+PROGRAM_CACHE_SIZE = 64   # built programs kept per context: a variant is four, and the stages share many
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,11 @@ def list_devices() -> list[DeviceInfo]:
 
 def default_device(devices: Sequence[DeviceInfo]) -> DeviceInfo:
     real = [info for info in devices if not info.is_simulator] or list(devices)
+    if len(real) > 1:
+        from clshade.probe import fastest_working   # it renders, so it needs the pipeline
+        fastest = fastest_working(real)
+        if fastest is not None:
+            return fastest
     cpus = [info for info in real if info.is_cpu]
     if cpus:
         return max(cpus, key=lambda info: (info.pocl_version, -info.index))
@@ -136,7 +144,13 @@ def kernel_source(file_name: str, _seen: Optional[set[str]] = None) -> str:
 
 
 class ComputeDevice:
-    """One device's context, in-order queue and cache of built programs."""
+    """One device's context, in-order queue and cache of built programs.
+
+    The cache holds the programs themselves: a kernel made from a program whose last host reference has gone
+    is valid by the specification, but `clRetainProgram` on it (pyopencl's `kernel.program`) is not, and Intel's
+    runtime refuses it (INVALID_PROGRAM) where PoCL tolerates it. Renderers make their own kernels from these
+    programs. One lock makes the cache safe for renderers in several threads sharing this object.
+    """
 
     def __init__(self, info: DeviceInfo, *, profile: bool = False):
         self.info = info
@@ -144,22 +158,29 @@ class ComputeDevice:
         self.context = cl.Context([info.device])
         properties = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
         self.queue = cl.CommandQueue(self.context, properties=properties)
-        self._kernels: OrderedDict[tuple[str, str, tuple[str, ...]], cl.Kernel] = OrderedDict()
+        self._programs: OrderedDict[tuple[str, tuple[str, ...]], cl.Program] = OrderedDict()
+        self._lock = threading.Lock()
         self.builds = 0   # programs compiled by this device object, for tests and benchmarks
 
-    def kernel(self, file_name: str, kernel_name: str, options: Sequence[str]) -> cl.Kernel:
-        """Kernel `kernel_name` of one source built with one set of options (the least recently used go)."""
-        key = (file_name, kernel_name, tuple(options))
-        if key in self._kernels:
-            self._kernels.move_to_end(key)
-            return self._kernels[key]
+    def program(self, file_name: str, options: Sequence[str]) -> cl.Program:
+        """One source built with one set of options (the least recently used go)."""
+        key = (file_name, tuple(options))
+        with self._lock:
+            if key in self._programs:
+                self._programs.move_to_end(key)
+                return self._programs[key]
         try:
-            program = cl.Program(self.context, kernel_source(file_name)).build(options=list(key[2]))
+            with warnings.catch_warnings():
+                # a build that succeeds with a log is no failure: Intel's compiler logs its vectorizer's remarks
+                # for every kernel (read them with program.get_build_info(device, BUILD_LOG))
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                program = cl.Program(self.context, kernel_source(file_name)).build(options=list(key[1]))
         except cl.RuntimeError as error:
             raise DeviceError(f"{file_name}: build failed on {self.info.label} with {' '.join(options)}:\n"
                               f"{error}") from None
-        self.builds += 1
-        self._kernels[key] = cl.Kernel(program, kernel_name)
-        if len(self._kernels) > PROGRAM_CACHE_SIZE:
-            self._kernels.popitem(last=False)
-        return self._kernels[key]
+        with self._lock:
+            self.builds += 1
+            self._programs[key] = program
+            if len(self._programs) > PROGRAM_CACHE_SIZE:
+                self._programs.popitem(last=False)
+        return program

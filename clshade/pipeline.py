@@ -326,7 +326,7 @@ class Renderer:
         key = (source, name, tuple(options))
         kernel, last_args = self._kernels.pop(key, (None, ()))
         if kernel is None:
-            kernel = cl.Kernel(self.device.kernel(source, name, options).program, name)
+            kernel = cl.Kernel(self.device.program(source, options), name)
         if not _same_arguments(args, last_args):
             kernel.set_args(*args)
         self._kernels[key] = (kernel, args)

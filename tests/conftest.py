@@ -1,5 +1,6 @@
-"""Shared fixtures: every kernel test runs on every CPU OpenCL device found (PyPI's PoCL, and Debian's where
-installed), so the kernels are checked on each compiler. Oclgrind, a simulator, has its own test."""
+"""Shared fixtures: every kernel test runs on every CPU OpenCL device found (PyPI's PoCL, and Debian's PoCL and
+Intel's CPU runtime where installed), so the kernels are checked on each compiler. Oclgrind, a simulator, has its
+own test."""
 import os
 import re
 
@@ -17,7 +18,8 @@ if os.environ.get("CLSHADE_TEST_ONE_DEVICE") and CPU_DEVICES:
 
 def short_id(info) -> str:
     version = re.search(r"PoCL [^ ]+", info.platform)
-    return f"{info.index}-{version.group(0).replace(' ', '') if version else info.name[:20]}"
+    vendor = re.sub(r"\(R\)|\(TM\)", "", info.platform).split()[0]   # "Intel(R) OpenCL 3.1" -> "Intel"
+    return f"{info.index}-{version.group(0).replace(' ', '') if version else vendor}"
 
 
 @pytest.fixture(params=CPU_DEVICES or [None], ids=[short_id(info) for info in CPU_DEVICES] or ["no-device"])

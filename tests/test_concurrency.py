@@ -8,10 +8,8 @@ bits its Renderer drew alone, before the threads started, for the same camera an
 set the arguments of one shared kernel object instead (tried by patching Renderer._launch), the process
 crashed in the shared case (malloc_consolidate(): invalid chunk size).
 
-Not covered: ComputeDevice.kernel() is a plain OrderedDict LRU with no lock; a hit checks `key in` and then
-moves the key to the end, so once more than PROGRAM_CACHE_SIZE (64) kernels are built, a thread's hit can race
-another thread's eviction of that key (a KeyError). These renderers build far fewer, and nothing documents a
-ComputeDevice as safe to share across threads; a race of that kind is too rare to test reliably.
+ComputeDevice.program()'s cache takes a lock, so a thread's hit cannot race another's eviction; these renderers
+build far fewer than PROGRAM_CACHE_SIZE (64) programs, and a race of that kind would be too rare to test.
 
 Over 240 updates of the camera and the lights, a Renderer keeps no more OpenCL objects (counted by its context's
 reference count, which every buffer, kernel, program and queue holds), no larger caches and no more process memory
@@ -159,7 +157,7 @@ def _state(renderer: Renderer) -> dict[str, int]:
     gc.collect()
     return {"context references": renderer.device.context.reference_count, "plans": len(renderer._plans),
             "kernels": len(renderer._kernels), "variants": len(renderer._variants),
-            "device kernels": len(renderer.device._kernels), "builds": renderer.device.builds}
+            "device programs": len(renderer.device._programs), "builds": renderer.device.builds}
 
 
 def test_hundreds_of_updates_keep_buffers_caches_and_memory_bounded(device):
@@ -180,7 +178,7 @@ def test_hundreds_of_updates_keep_buffers_caches_and_memory_bounded(device):
     for number in range(60):
         step(number)
     warm, rss = _state(renderer), _rss_kib()
-    assert max(warm["plans"], warm["kernels"], warm["variants"], warm["device kernels"]) <= PROGRAM_CACHE_SIZE
+    assert max(warm["plans"], warm["kernels"], warm["variants"], warm["device programs"]) <= PROGRAM_CACHE_SIZE
     for number in range(60, 240):
         step(number)
         if number % 60 == 59:

@@ -25,7 +25,9 @@ runtime.
 How much this can catch: with the depth test changed to let the later fragment win ties (`z <= best_z`), the
 tie-rule test fails every time (906 pixels show a copy), and the cross-process test failed in both runs tried,
 at threads=3 (678 and 1014 pixels differ); which frames differ is the scheduling's, so that one is a matter of
-chance. Changing PoCL's thread count costs a process start each (importing clshade takes 2-4 s here).
+chance. Changing PoCL's thread count costs a process start each (importing clshade takes 2-4 s here). Intel's
+runtime (TBB) takes no such variable: its children run on one CPU, and on all of them (the 3 of THREAD_COUNTS
+capped at the machine's), by the process's CPU affinity, which its compute units then report.
 """
 from __future__ import annotations
 
@@ -118,11 +120,15 @@ def _run_children(device, out: Path) -> dict:
         (out / f"threads-{threads}").mkdir()
         env = dict(os.environ, CLSHADE_DEVICE=str(device.index))
         env.pop("POCL_MAX_PTHREAD_COUNT", None)
-        if threads is not None:
+        cpus = None
+        if threads is not None and device.pocl_version:
             env["POCL_MAX_PTHREAD_COUNT"] = str(threads)
+        elif threads is not None:
+            # other runtimes (Intel's, on TBB) size their pools by the CPUs the process may run on
+            cpus = set(sorted(os.sched_getaffinity(0))[:threads])
         running[threads] = subprocess.Popen([sys.executable, "-c", code, str(ROOT), str(out / f"threads-{threads}")],
                                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                            text=True)
+                                            text=True, preexec_fn=cpus and (lambda cpus=cpus: os.sched_setaffinity(0, cpus)))
     failures = []
     for threads, child in running.items():
         output, _ = child.communicate(timeout=300)
@@ -149,7 +155,8 @@ def test_frames_are_the_same_bits_in_every_process_and_thread_count(device, tmp_
     for threads, info in runs.items():
         assert info["device"] == device.index
         if threads is not None:
-            assert info["compute_units"] == threads, (threads, info)
+            expected_units = threads if device.pocl_version else min(threads, len(os.sched_getaffinity(0)))
+            assert info["compute_units"] == expected_units, (threads, info)
     by_units = sorted({info["compute_units"]: info["os_threads"] for info in runs.values()}.items())
     assert len(by_units) >= 2 and all(a[1] < b[1] for a, b in zip(by_units, by_units[1:])), by_units
     # the tile lists and the clipped pieces' overflow area outgrew their first sizes in every process

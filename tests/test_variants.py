@@ -98,7 +98,7 @@ def test_variant_keys_and_the_bounded_kernel_cache(device):
                     renderer.render(method=method, model=model, math=math, renormalize=renormalize)
                     seen.add(renderer.variant(method=method, model=model, math=math, renormalize=renormalize))
     assert len(seen) == 24
-    assert len(renderer.device._kernels) <= PROGRAM_CACHE_SIZE
+    assert len(renderer.device._programs) <= PROGRAM_CACHE_SIZE
 
 
 def test_float64_needs_the_fp64_extension(device, monkeypatch):
