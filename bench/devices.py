@@ -21,7 +21,7 @@ For every non-simulator device (clshade.device.list_devices()), each measured in
   per method, the order rotated each round. Medians over all rounds, and each device's ratio to the default device
   (clshade.device.choose_device()), with the range of the rounds' own ratios;
 - agreement: the 128x128 crop where the frame is most covered (clshade.choose.densest_crop), each method's float32
-  colour and the triangle ids against clshade.reference (tests/matching.py's match_arrays): pixels whose triangle
+  colour and the triangle ids against clshade.reference (clshade.compare.match_frames): pixels whose triangle
   differs, and the largest colour difference where the triangles agree;
 - the programs built (ComputeDevice.builds) after the three methods' frames, the vectorizer's decision per kernel
   where the build log states one (Intel's compiler does), and per-stage device times of one Phong frame
@@ -45,6 +45,7 @@ from typing import Optional
 import numpy as np
 
 import clshade
+from clshade.compare import match_frames
 from clshade.device import ComputeDevice, DeviceInfo, choose_device, list_devices
 from clshade.scenefile import parse_size, scene_from_table
 from clshade.timing import frame_times_ms, machine_description, warm_up
@@ -52,8 +53,6 @@ from scaling import SCENE
 
 HERE = Path(__file__).resolve()
 REPO = HERE.parent.parent
-sys.path.insert(0, str(REPO / "tests"))
-from matching import match_arrays  # noqa: E402
 
 DEFAULT_MESH = REPO.parent / "shared" / "meshes" / "ogre.obj"
 METHODS = ("flat", "gouraud", "phong")
@@ -293,7 +292,7 @@ def agreement(scene: clshade.Scene, crop: tuple, replies: dict) -> dict:
     out = {}
     for index, files in replies.items():
         ids = np.load(files["ids"])
-        out[index] = {method: match_arrays(np.load(files[method]), ids, references[method], visibility.triangle)
+        out[index] = {method: match_frames(np.load(files[method]), ids, references[method], visibility.triangle)
                       for method in METHODS}
     return out
 

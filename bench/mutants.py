@@ -320,6 +320,11 @@ def main() -> int:
 
 def mutation_run(faults: list[Fault], subset: list[str], tests: Path, args: argparse.Namespace) -> int:
     started = time.perf_counter()
+    if args.device is None:
+        # chosen once, on the unmutated code: a mutant's tests must neither probe the devices with broken kernels
+        # nor run on another device than the baseline's
+        from clshade.device import choose_device
+        args.device = str(choose_device().index)
     if not args.no_baseline:
         baseline = run_subset(None, subset, tests, args.timeout, args.device)
         if baseline.status != "SURVIVED":

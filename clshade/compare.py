@@ -44,3 +44,29 @@ def compare(a: np.ndarray, b: np.ndarray) -> Comparison:
     max_abs = float(np.abs(a - b).max())
     psnr = float("inf") if max_abs == 0 else float(peak_signal_noise_ratio(a, b, data_range=1.0))
     return Comparison(float(ssim), psnr, max_abs)
+
+
+@dataclass(frozen=True)
+class FrameMatch:
+    """How a frame (colour and triangle ids) compares with another's, e.g. the float64 reference's."""
+    pixels: int          # in the frame
+    covered: int         # covered in either frame
+    id_mismatches: int   # pixels whose visible triangle differs (the background counts as -1)
+    max_abs: float       # largest colour difference on the pixels whose triangles agree
+    ssim: float
+
+    def __str__(self) -> str:
+        return (f"{self.id_mismatches} of {self.covered} covered pixels show another triangle, "
+                f"max abs {self.max_abs:.2e} where they agree, SSIM {self.ssim:.6f}")
+
+
+def match_frames(image: np.ndarray, ids: np.ndarray, other: np.ndarray, other_ids: np.ndarray) -> FrameMatch:
+    """Compares colour (H, W, 3) and triangle ids (H, W) with another frame's, pixel by pixel: SSIM passes images
+    that are plainly wrong (an ambient term x 1.1 scores 0.99996), a pixel-wise comparison does not. Colours are
+    compared only where the triangles agree: float32 rounding may give a pixel whose centre lies within an ulp of
+    an edge to the neighbouring triangle, which is counted, not excused."""
+    same = ids == other_ids
+    covered = int(((ids >= 0) | (other_ids >= 0)).sum())
+    difference = np.abs(as_unit_float(image) - as_unit_float(other))[same]
+    return FrameMatch(ids.size, covered, int((~same).sum()), float(difference.max()) if difference.size else 0.0,
+                      compare(image, other).ssim)

@@ -1,10 +1,11 @@
 """Whether clshade's kernels build and run on a device, and how fast: one small frame per device, measured once
 per machine and kept in a cache file, from which the default device is chosen (the fastest that works).
 
-A probe runs in a child process (`python -m clshade.probe INDEX LABEL`): a runtime that crashes or hangs on the
-kernels then costs the probe, never the caller. It draws the built-in scene at PROBE_SIZE with Phong shading
+A probe runs in a child process (`python -m clshade.probe INDEX LABEL REPORT`): a runtime that crashes or hangs on
+the kernels then costs the probe, never the caller. It draws the built-in scene at PROBE_SIZE with Phong shading
 (the stage that costs most, and the largest program to build) and reports the time from `Renderer()` to the first
-image (builds included) and the median of PROBE_FRAMES further frames.
+image (builds included) and the median of PROBE_FRAMES further frames; then it holds every shading method of a
+small scene to the float64 reference (ids and colour), so a device that draws a wrong picture does not "work".
 
 The cache (`$XDG_CACHE_HOME/clshade/devices.json`, else `~/.cache/clshade/devices.json`) is keyed on the
 device's platform, name and driver version, clshade's version and a hash of the kernel sources, so a new driver,
@@ -28,7 +29,7 @@ from typing import Optional, Sequence
 
 from clshade.device import DeviceInfo, kernel_dir
 
-PROBE_SIZE = (320, 240)
+PROBE_SIZE = (1280, 720)   # large enough for the raster stage to rank devices as full frames do
 PROBE_FRAMES = 5
 PROBE_TIMEOUT_S = 180   # a cold build on a slow runtime takes seconds; a hang is cut off here
 
@@ -52,15 +53,16 @@ def cache_path() -> Path:
     return Path(base) / "clshade" / "devices.json"
 
 
-def _kernels_hash() -> str:
-    return _hash_of(kernel_dir())
+def _code_hash() -> str:
+    """The kernel sources' and the host package's: a fix in either is measured again."""
+    return _hash_of(kernel_dir(), (".cl", ".h")) + _hash_of(Path(__file__).resolve().parent, (".py",))
 
 
 @functools.lru_cache(maxsize=8)   # a Renderer made without a device asks each time: read the sources once
-def _hash_of(directory: Path) -> str:
+def _hash_of(directory: Path, suffixes: tuple[str, ...]) -> str:
     digest = hashlib.sha256()
     for path in sorted(directory.iterdir()):
-        if path.suffix in (".cl", ".h"):
+        if path.suffix in suffixes:
             digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -75,7 +77,7 @@ def _version() -> str:
 
 def probe_key(info: DeviceInfo) -> str:
     return (f"{info.label} | driver {info.device.driver_version.strip()} | clshade {_version()} | "
-            f"kernels {_kernels_hash()}")
+            f"code {_code_hash()}")
 
 
 def _read_cache() -> dict:
@@ -92,45 +94,76 @@ def _write_cache(cached: dict) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         # written aside and renamed: a reader in another process sees the old file or the new one, whole
         with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".tmp") as out:
-            json.dump(cached, out, indent=1, sort_keys=True)
+            try:
+                json.dump(cached, out, indent=1, sort_keys=True)
+            except BaseException:
+                os.unlink(out.name)
+                raise
         os.replace(out.name, path)
     except OSError:
-        pass   # a read-only home: the probe is measured again next time, nothing else is lost
+        pass   # a read-only home: this process keeps its results, the next one measures again
+
+
+# this process's results, whatever the cache file could keep: a probe is measured once per process at most
+_RESULTS: dict[str, Probe] = {}
+
+
+def _from_entry(entry: object) -> Optional[Probe]:
+    """A cache entry as a Probe, or None where it is not one (an older shape, a hand edit)."""
+    if not isinstance(entry, dict) or set(entry) != {"works", "first_frame_s", "frame_ms", "error"}:
+        return None
+    result = Probe(**entry)
+    numbers = (result.first_frame_s, result.frame_ms)
+    if result.works and all(isinstance(value, (int, float)) and value > 0 for value in numbers):
+        return result
+    if result.works is False and isinstance(result.error, str):
+        return result
+    return None
 
 
 def probe(info: DeviceInfo, *, refresh: bool = False) -> Probe:
-    """The device's probe, from the cache or measured now (refresh: measured now in any case)."""
+    """The device's probe, from this process's results, the cache file, or measured now (refresh: measured now
+    in any case)."""
     key = probe_key(info)
-    cached = _read_cache()
-    if not refresh and isinstance(cached.get(key), dict):
-        try:
-            return Probe(**cached[key])
-        except TypeError:
-            pass   # an entry of another shape: measure again
-    result = _measure_in_child(info)
-    cached = _read_cache()   # another process may have added devices meanwhile
-    cached[key] = asdict(result)
-    _write_cache(cached)
+    if not refresh:
+        known = _RESULTS.get(key) or _from_entry(_read_cache().get(key))
+        if known is not None:
+            _RESULTS[key] = known
+            return known
+    result, lasting = _measure_in_child(info)
+    _RESULTS[key] = result
+    if lasting:
+        cached = _read_cache()   # another process may have added devices meanwhile
+        cached[key] = asdict(result)
+        _write_cache(cached)
     return result
 
 
-def _measure_in_child(info: DeviceInfo) -> Probe:
-    command = [sys.executable, "-m", "clshade.probe", str(info.index), info.label]
-    try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=PROBE_TIMEOUT_S,
-                              env={**os.environ, "CLSHADE_DEVICE": str(info.index)})
-    except subprocess.TimeoutExpired:
-        return Probe(False, error=f"no frame within {PROBE_TIMEOUT_S} s")
-    lines = done.stdout.strip().splitlines()
-    if done.returncode == 0 and lines:
+def _measure_in_child(info: DeviceInfo) -> tuple[Probe, bool]:
+    """The probe, and whether it is the device's lasting answer: only what the child measured and reported is
+    kept in the cache file; a time-out, a crash or a child that could not start may be the moment's (a loaded
+    machine, the memory killer), so they are measured again by the next process."""
+    with tempfile.TemporaryDirectory(prefix="clshade-probe-") as directory:
+        report = Path(directory) / "probe.json"
+        command = [sys.executable, "-m", "clshade.probe", str(info.index), info.label, str(report)]
         try:
-            return Probe(**json.loads(lines[-1]))
-        except (ValueError, TypeError):
-            pass
+            done = subprocess.run(command, capture_output=True, text=True, timeout=PROBE_TIMEOUT_S,
+                                  env={**os.environ, "CLSHADE_DEVICE": str(info.index)})
+        except subprocess.TimeoutExpired:
+            return Probe(False, error=f"no frame within {PROBE_TIMEOUT_S} s"), False
+        except OSError as error:
+            return Probe(False, error=f"cannot start {sys.executable}: {error}"), False
+        if done.returncode == 0 and report.is_file():
+            try:
+                result = _from_entry(json.loads(report.read_text()))
+            except ValueError:
+                result = None
+            if result is not None:
+                return result, True
     if done.returncode < 0:
-        return Probe(False, error=f"the OpenCL runtime crashed (signal {-done.returncode})")
+        return Probe(False, error=f"the OpenCL runtime crashed (signal {-done.returncode})"), False
     last = (done.stderr.strip().splitlines() or ["no output"])[-1]
-    return Probe(False, error=f"exit code {done.returncode}: {last}")
+    return Probe(False, error=f"exit code {done.returncode}: {last}"), False
 
 
 def fastest_working(devices: Sequence[DeviceInfo]) -> Optional[DeviceInfo]:
@@ -140,13 +173,33 @@ def fastest_working(devices: Sequence[DeviceInfo]) -> Optional[DeviceInfo]:
     return min(working)[2] if working else None
 
 
-def _measure(index: int, label: str) -> Probe:
-    """In the child: the probe frame on device `index`, which must still be the one named `label`."""
-    import numpy as np
+def _check_scene():
+    """A small scene whose float64 reference takes a fraction of a second: a torus, 48 x 48, under the built-in
+    scene's point and directional lights and a brighter ambient one, every term of a size that a wrong kernel
+    moves by far more than the tolerance."""
+    from dataclasses import replace
 
+    from clshade.default_scene import default_scene
+    from clshade.meshes import make_mesh
+    from clshade.procedural import torus
+    from clshade.scene import Light, Material
+
+    scene = default_scene(48, 48)
+    material = Material(ka=(0.6, 0.5, 0.4), kd=(0.7, 0.4, 0.3), ks=(0.5, 0.5, 0.5), shininess=24.0,
+                        blinn_shininess=96.0)
+    lights = (Light("ambient", color=(0.3, 0.3, 0.3)), *scene.lights[1:])
+    return replace(scene, meshes=(make_mesh("torus", *torus(24, 12), material=material),), lights=lights)
+
+
+def _measure(index: int, label: str) -> Probe:
+    """In the child: on device `index`, which must still be the one named `label`, every shading method of a
+    small scene held to the float64 reference (the kernels must draw the right picture, not just any), then the
+    probe frame timed."""
+    from clshade.compare import match_frames
     from clshade.default_scene import default_scene
     from clshade.device import list_devices
     from clshade.pipeline import Renderer
+    from clshade.reference import rasterize_reference, shade_reference
 
     devices = list_devices()
     if index >= len(devices) or devices[index].label != label:
@@ -154,19 +207,25 @@ def _measure(index: int, label: str) -> Probe:
     try:
         start = time.perf_counter()
         renderer = Renderer(default_scene(*PROBE_SIZE), device=devices[index], method="phong")
-        first = renderer.render()
+        renderer.render()
         first_frame_s = time.perf_counter() - start
         times = []
         for _ in range(PROBE_FRAMES):
             start = time.perf_counter()
             renderer.render()
             times.append((time.perf_counter() - start) * 1e3)
+        check = Renderer(_check_scene(), device=devices[index])
+        visibility = rasterize_reference(check.scene)
+        for method in ("flat", "gouraud", "phong"):
+            result = match_frames(check.render(method=method), check.triangle_ids(method=method),
+                                  shade_reference(check.scene, visibility, method=method), visibility.triangle)
+            if result.id_mismatches > 0.001 * result.covered or result.max_abs > 2e-3:
+                return Probe(False, error=f"{method} shading differs from the reference: {result}")
     except Exception as error:   # whatever the runtime raises is the probe's answer, as one line
         return Probe(False, error=" ".join(f"{type(error).__name__}: {error}".split())[:300])
-    if not np.isfinite(first).all() or first.max() <= first.min():
-        return Probe(False, error="the frame came out blank or not finite")
     return Probe(True, first_frame_s=round(first_frame_s, 3), frame_ms=round(statistics.median(times), 3))
 
 
 if __name__ == "__main__":
-    print(json.dumps(asdict(_measure(int(sys.argv[1]), sys.argv[2]))))
+    # the answer goes to a file: a runtime may write to stdout
+    Path(sys.argv[3]).write_text(json.dumps(asdict(_measure(int(sys.argv[1]), sys.argv[2]))))

@@ -11,7 +11,8 @@ from clshade.device import choose_device, list_devices
 CPU_DEVICES = [info for info in list_devices() if info.is_cpu and not info.is_simulator]
 # opt-in for quick runs (bench/mutants.py): only the device CLSHADE_DEVICE, or else the default rule, picks
 if os.environ.get("CLSHADE_TEST_ONE_DEVICE") and CPU_DEVICES:
-    CPU_DEVICES = [info for info in CPU_DEVICES if info.index == choose_device().index]
+    chosen = choose_device()
+    CPU_DEVICES = [info for info in CPU_DEVICES if info.index == chosen.index]
 
 
 

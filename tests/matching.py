@@ -8,12 +8,12 @@ from the colour check, and every other pixel must agree."""
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
-from clshade import Renderer, compare
+from clshade import Renderer
+from clshade.compare import FrameMatch, match_frames
 from clshade.reference import rasterize_reference, shade_reference
 from clshade.scene import Scene
 
@@ -24,22 +24,8 @@ MAX_TIE_FRACTION = 1e-3   # of the covered pixels
 MIN_SSIM = 0.999
 
 
-@dataclass(frozen=True)
-class Match:
-    """How a kernel frame compares with the reference's."""
-    pixels: int          # in the frame
-    covered: int         # covered in either image
-    id_mismatches: int   # pixels whose visible triangle differs (the background counts as -1)
-    max_abs: float       # largest colour difference on the pixels whose triangles agree
-    ssim: float
-
-    def __str__(self) -> str:
-        return (f"{self.id_mismatches} of {self.covered} covered pixels show another triangle, "
-                f"max abs {self.max_abs:.2e} where they agree, SSIM {self.ssim:.6f}")
-
-
 def match_reference(renderer: Renderer, *, crop: Optional[tuple[int, int, int, int]] = None,
-                    **options) -> Match:
+                    **options) -> FrameMatch:
     """Renders colour and triangle ids with `options` and compares both with the reference's; the renderer
     must draw `crop` of the scene (Renderer(scene, crop=crop)) when one is given."""
     image = renderer.render(**options)
@@ -47,7 +33,7 @@ def match_reference(renderer: Renderer, *, crop: Optional[tuple[int, int, int, i
     # the frame's own options (cull among them) make the reference's scene
     scene = renderer.scene.with_options(**{k: v for k, v in options.items() if v is not None})
     reference, reference_ids = reference_frame(scene, crop)
-    return match_arrays(image, ids, reference, reference_ids)
+    return match_frames(image, ids, reference, reference_ids)
 
 
 _VISIBILITY: OrderedDict[tuple, tuple] = OrderedDict()
@@ -71,18 +57,9 @@ def reference_frame(scene: Scene, crop: Optional[tuple[int, int, int, int]] = No
     return shade_reference(scene, visibility), visibility.triangle
 
 
-def match_arrays(image: np.ndarray, ids: np.ndarray, reference: np.ndarray, reference_ids: np.ndarray) -> Match:
-    """The comparison of a kernel frame (colour, triangle ids) already drawn with the reference's."""
-    same = ids == reference_ids
-    covered = int(((ids >= 0) | (reference_ids >= 0)).sum())
-    difference = np.abs(image.astype(np.float64) - reference)[same]
-    return Match(ids.size, covered, int((~same).sum()), float(difference.max()) if difference.size else 0.0,
-                 compare(image, reference).ssim)
-
-
 def assert_matches_reference(renderer: Renderer, *, max_abs: float = MAX_ABS,
                              max_tie_fraction: float = MAX_TIE_FRACTION, min_ssim: float = MIN_SSIM,
-                             crop: Optional[tuple[int, int, int, int]] = None, **options) -> Match:
+                             crop: Optional[tuple[int, int, int, int]] = None, **options) -> FrameMatch:
     """Asserts the frame's ids and colours against the reference (see the module docstring); returns the
     numbers for further checks."""
     result = match_reference(renderer, crop=crop, **options)

@@ -31,7 +31,7 @@ from clshade.meshes import make_mesh
 from clshade.procedural import torus, uv_sphere
 from clshade.reference import render_reference_frame
 from clshade.scene import Camera, Light, Material
-from tests.matching import MAX_ABS, MAX_TIE_FRACTION, MIN_SSIM, match_arrays
+from tests.matching import MAX_ABS, MAX_TIE_FRACTION, MIN_SSIM, match_frames
 from tests.scenes import THREE_LIGHTS, quad_mesh, scene_of
 
 OUTPUTS = ("float32", "uint8", "ids")
@@ -121,7 +121,7 @@ def test_two_renderers_in_two_threads_draw_what_each_draws_alone(device, sharing
     # and what they drew is the reference's (the last camera's, where the threads left them)
     for name, renderer in renderers.items():
         reference, reference_ids = reference_of(name, len(CAMERAS[name]) - 1)
-        result = match_arrays(alone[name, 1, "float32"], alone[name, 1, "ids"], reference, reference_ids)
+        result = match_frames(alone[name, 1, "float32"], alone[name, 1, "ids"], reference, reference_ids)
         assert result.id_mismatches <= MAX_TIE_FRACTION * max(result.covered, 1), (name, result)
         assert result.max_abs <= MAX_ABS and result.ssim >= MIN_SSIM, (name, result)
 

@@ -44,7 +44,7 @@ from clshade import Renderer
 from clshade.meshes import make_mesh
 from clshade.reference import render_reference_frame
 from clshade.scene import Light, Material
-from tests.matching import MAX_ABS, MAX_TIE_FRACTION, match_arrays
+from tests.matching import MAX_ABS, MAX_TIE_FRACTION, match_frames
 from tests.scenes import scene_of
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -186,6 +186,6 @@ def test_the_tie_rule_decides_and_the_frame_is_the_references(device):
     visible = np.unique(ids)
     assert len(visible) >= 200 and (visible % 2 == 0).any() and (visible % 2 == 1).any(), visible
     reference, reference_ids = reference_frame()
-    result = match_arrays(image, ids, reference, reference_ids)
+    result = match_frames(image, ids, reference, reference_ids)
     assert result.id_mismatches <= MAX_TIE_FRACTION * result.covered, result
     assert result.max_abs <= MAX_ABS, result

@@ -27,7 +27,7 @@ from clshade.meshes import make_mesh
 from clshade.procedural import grid_faces, torus, uv_sphere
 from clshade.reference import Visibility, coverage_reference, rasterize_reference, render_reference, shade_reference
 from clshade.scene import Light, Material, Mesh, Scene
-from tests.matching import MAX_TIE_FRACTION, match_arrays
+from tests.matching import MAX_TIE_FRACTION, match_frames
 from tests.scenes import QUAD, scene_of
 
 METHODS = ("flat", "gouraud", "phong")
@@ -538,7 +538,7 @@ def same_scene_as(build_scene: Callable[[], Scene]) -> Check:
     picture at the origin and unit scale)."""
     def check(frame: Frame) -> None:
         other = renderer_for(frame.renderer.device, build_scene)
-        result = match_arrays(frame.image, frame.ids, frame.render(build_scene),
+        result = match_frames(frame.image, frame.ids, frame.render(build_scene),
                               other.triangle_ids(math=frame.build))
         assert result.id_mismatches <= MAX_TIE_FRACTION * result.covered, f"{frame.where()}: {result}"
         assert result.max_abs <= MAX_ABS[frame.build], f"{frame.where()}: against {build_scene}: {result}"
@@ -783,7 +783,7 @@ def assert_agrees_with_reference(frame: Frame) -> None:
     if frame.case.metric == "max_abs":
         assert_close(frame.image, reference, tolerance, f"{frame.where()}: against the reference")
     elif frame.case.metric == "ids":
-        result = match_arrays(frame.image, frame.ids, reference, reference_ids)
+        result = match_frames(frame.image, frame.ids, reference, reference_ids)
         assert result.id_mismatches <= MAX_TIE_FRACTION * result.covered, f"{frame.where()}: {result}"
         assert result.max_abs <= tolerance, f"{frame.where()}: {result}"
 

@@ -29,7 +29,7 @@ from clshade.reference import render_reference_frame
 from clshade.scene import Material, Mesh
 from clshade.scenefile import MAX_PIXELS, MAX_SIDE
 from clshade.variant import TILE_H, TILE_W
-from tests.matching import MAX_ABS, MAX_TIE_FRACTION, assert_matches_reference, match_arrays
+from tests.matching import MAX_ABS, MAX_TIE_FRACTION, assert_matches_reference, match_frames
 from tests.scenes import THREE_LIGHTS, scene_of
 
 # 2^26 - 4101 pixels, the most below the limit with a partial last tile column (27 px) and row (1 px) and padded
@@ -117,7 +117,7 @@ def test_a_frame_of_2_to_the_26_pixels_is_the_references_at_its_corners_centre_a
         cropped = Renderer(scene, device=compute, crop=(x0, y0, CROP, CROP))
         np.testing.assert_array_equal(cropped.render(dtype=np.uint8), big_colour, err_msg=name)
         np.testing.assert_array_equal(cropped.triangle_ids(), big_ids, err_msg=name)
-        result = match_arrays(cropped.render(), big_ids, reference, reference_ids)
+        result = match_frames(cropped.render(), big_ids, reference, reference_ids)
         assert result.id_mismatches <= MAX_TIE_FRACTION * covered and result.max_abs <= MAX_ABS, (name, result)
         # what the crop was chosen to show: the wall everywhere, and the torus or sphere at their silhouettes
         meshes = set(np.searchsorted(np.cumsum(n_tris), big_ids[big_ids >= 0], side="right").tolist())
