@@ -4,12 +4,14 @@ per machine and kept in a cache file, from which the default device is chosen (t
 A probe runs in a child process (`python -m clshade.probe INDEX LABEL REPORT`): a runtime that crashes or hangs on
 the kernels then costs the probe, never the caller. It draws the built-in scene at PROBE_SIZE with Phong shading
 (the stage that costs most, and the largest program to build) and reports the time from `Renderer()` to the first
-image (builds included) and the median of PROBE_FRAMES further frames; then it holds every shading method of a
-small scene to the float64 reference (ids and colour), so a device that draws a wrong picture does not "work".
+image (builds included) and the median of PROBE_FRAMES further frames (timed by clshade.timing, as the
+benchmarks time them); then it holds every shading method of a small scene to the float64 reference (ids and
+colour), so a device that draws a wrong picture does not "work".
 
 The cache (`$XDG_CACHE_HOME/clshade/devices.json`, else `~/.cache/clshade/devices.json`) is keyed on the
-device's platform, name and driver version, clshade's version and a hash of the kernel sources, so a new driver,
-release or kernel is measured again; `clshade info --probe` measures every device again.
+device's platform, name and driver version, clshade's version and a hash of the kernel sources and the host
+package, so a new driver, release or fix is measured again; `clshade info --probe` measures every device again.
+Only what a child measured is kept there: a time-out or a crash is that process's answer only.
 """
 from __future__ import annotations
 
@@ -17,7 +19,6 @@ import functools
 import hashlib
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -200,6 +201,7 @@ def _measure(index: int, label: str) -> Probe:
     from clshade.device import list_devices
     from clshade.pipeline import Renderer
     from clshade.reference import rasterize_reference, shade_reference
+    from clshade.timing import median_frame_ms
 
     devices = list_devices()
     if index >= len(devices) or devices[index].label != label:
@@ -209,11 +211,7 @@ def _measure(index: int, label: str) -> Probe:
         renderer = Renderer(default_scene(*PROBE_SIZE), device=devices[index], method="phong")
         renderer.render()
         first_frame_s = time.perf_counter() - start
-        times = []
-        for _ in range(PROBE_FRAMES):
-            start = time.perf_counter()
-            renderer.render()
-            times.append((time.perf_counter() - start) * 1e3)
+        frame_ms = median_frame_ms(renderer, PROBE_FRAMES)
         check = Renderer(_check_scene(), device=devices[index])
         visibility = rasterize_reference(check.scene)
         for method in ("flat", "gouraud", "phong"):
@@ -223,7 +221,7 @@ def _measure(index: int, label: str) -> Probe:
                 return Probe(False, error=f"{method} shading differs from the reference: {result}")
     except Exception as error:   # whatever the runtime raises is the probe's answer, as one line
         return Probe(False, error=" ".join(f"{type(error).__name__}: {error}".split())[:300])
-    return Probe(True, first_frame_s=round(first_frame_s, 3), frame_ms=round(statistics.median(times), 3))
+    return Probe(True, first_frame_s=round(first_frame_s, 3), frame_ms=round(frame_ms, 3))
 
 
 if __name__ == "__main__":
