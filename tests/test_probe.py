@@ -3,6 +3,7 @@ reference's picture, measured once per machine and cached; a device that fails i
 another works."""
 import dataclasses
 import json
+import shutil
 
 import pytest
 
@@ -31,6 +32,13 @@ def test_a_device_that_is_no_longer_the_one_named_fails_its_probe(device, cache)
     renamed = dataclasses.replace(device, name="no such device")
     result = probe(renamed)
     assert not result.works and "is no longer" in result.error
+
+
+def kernels_copy(tmp_path):
+    """A copy of the kernel sources to change, for CLSHADE_KERNEL_DIR."""
+    copy = tmp_path / "kernels"
+    shutil.copytree(device_module.kernel_dir(), copy, ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
 
 
 def fake_devices(n: int):
@@ -70,11 +78,7 @@ def test_when_no_device_works_the_rule_falls_back_and_one_device_is_not_probed(c
 def test_the_cache_key_changes_with_the_kernels(cache, monkeypatch, tmp_path):
     info = fake_devices(1)[0]
     before = probe_key(info)
-    copy = tmp_path / "kernels"
-    copy.mkdir()
-    for source in device_module.kernel_dir().iterdir():
-        if source.is_file():
-            (copy / source.name).write_bytes(source.read_bytes())
+    copy = kernels_copy(tmp_path)
     (copy / "lighting.h").write_text((copy / "lighting.h").read_text() + "\n/* changed */\n")
     monkeypatch.setenv("CLSHADE_KERNEL_DIR", str(copy))
     assert probe_key(info) != before
@@ -100,11 +104,7 @@ def test_a_time_out_is_this_process_answer_only(cache, monkeypatch):
 
 def test_a_device_that_draws_a_wrong_picture_fails_its_probe(device, cache, monkeypatch, tmp_path):
     # the ambient term scaled by 1.1 (bench/mutants.py's first fault): the frames still come, but wrong
-    copy = tmp_path / "kernels"
-    copy.mkdir()
-    for source in device_module.kernel_dir().iterdir():
-        if source.is_file():
-            (copy / source.name).write_bytes(source.read_bytes())
+    copy = kernels_copy(tmp_path)
     lighting = (copy / "lighting.h").read_text()
     assert lighting.count("vec3_lanes color = s->ambient;") == 1
     (copy / "lighting.h").write_text(lighting.replace("vec3_lanes color = s->ambient;",
