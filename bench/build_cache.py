@@ -22,7 +22,8 @@ CHILD = r"""
 import json, sys, time
 import numpy as np
 import clshade
-from clshade.device import ComputeDevice, choose_device
+from clshade.device import ComputeDevice
+from clshade.device_choice import choose_device
 size = tuple(int(v) for v in sys.argv[1].split("x"))
 scene = clshade.default_scene(*size)
 start = time.perf_counter()

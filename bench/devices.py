@@ -27,13 +27,15 @@ For every non-simulator device (clshade.device.list_devices()), each measured in
   where the build log states one (Intel's compiler does), and per-stage device times of one Phong frame
   (profiling events: median of 5 frames). The workers build from source (PYOPENCL_NO_CACHE=1), so that the
   build logs hold the compiler's remarks.
+
+This file: the scene, and the parent, which runs the children, holds their images to the reference and prints the
+report. The children run bench/devices_child.py; the report's tables are bench/devices_report.py's.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -46,21 +48,20 @@ import numpy as np
 
 import clshade
 from clshade.compare import match_frames
-from clshade.device import ComputeDevice, DeviceInfo, choose_device, list_devices
+from clshade.device import DeviceInfo, list_devices
+from clshade.device_choice import choose_device
+from clshade.scene import METHODS
 from clshade.scenefile import parse_size, scene_from_table
-from clshade.timing import frame_times_ms, machine_description, warm_up
+from devices_report import STAGE_FRAMES, report
 from scaling import SCENE
 
 HERE = Path(__file__).resolve()
+CHILD = HERE.parent / "devices_child.py"   # what a device's processes run; it imports make_scene from here
 REPO = HERE.parent.parent
 
 DEFAULT_MESH = REPO.parent / "shared" / "meshes" / "ogre.obj"
-METHODS = ("flat", "gouraud", "phong")
-METHOD_LABELS = {"flat": "flat", "gouraud": "Gouraud", "phong": "Phong"}
-STAGES = ("transform", "light", "setup", "bin", "raster+shade", "readback")
 EYE = (0.0, 0.3, 2.2)
 Z_UP_TO_Y_UP = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
-STAGE_FRAMES = 5
 CHILD_TIMEOUT_S = 300
 
 
@@ -79,121 +80,18 @@ def make_scene(source: str, size: str, up_axis: str) -> clshade.Scene:
     return scene_from_table(table, path.with_suffix(".toml"))
 
 
-# -- child processes ------------------------------------------------------------------------------------------
-
-def first_frame_child(source: str, size: str, up_axis: str, index: int) -> None:
-    """Prints {"first_s", "builds", "build_s": {file: s}} for Renderer(scene) to the first Phong image."""
-    scene = make_scene(source, size, up_axis)   # reading the mesh is not timed
-    build_s: dict[str, float] = {}
-    original = ComputeDevice.program
-
-    def timed_program(self, file_name, options):
-        before, start = self.builds, time.perf_counter()
-        program = original(self, file_name, options)
-        if self.builds > before:
-            build_s[file_name] = build_s.get(file_name, 0.0) + time.perf_counter() - start
-        return program
-
-    ComputeDevice.program = timed_program
-    start = time.perf_counter()
-    renderer = clshade.Renderer(scene, device=str(index))
-    renderer.render(method="phong", dtype=np.uint8)
-    first_s = time.perf_counter() - start
-    print(json.dumps({"first_s": first_s, "builds": renderer.device.builds, "build_s": build_s}))
-
-
-class Worker:
-    """The commands a device's worker process answers, one JSON line each way."""
-
-    def __init__(self, source: str, size: str, up_axis: str, index: int):
-        self.scene = make_scene(source, size, up_axis)
-        self.info = list_devices()[index]
-        self.renderer = clshade.Renderer(self.scene, device=self.info)
-
-    def frames(self, method: str, frames: int) -> dict:
-        return {"times": frame_times_ms(self.renderer, frames, method=method)}
-
-    def builds(self) -> dict:
-        return {"builds": self.renderer.device.builds}
-
-    def crop(self) -> dict:
-        from clshade.choose import densest_crop
-        return {"crop": list(densest_crop(self.scene, self.renderer.device))}
-
-    def match(self, crop: list, folder: str) -> dict:
-        probe = clshade.Renderer(self.scene, device=self.renderer.device, crop=tuple(crop))
-        files = {}
-        for method in METHODS:
-            files[method] = str(Path(folder) / f"{self.info.index}-{method}.npy")
-            np.save(files[method], probe.render(method=method))
-        files["ids"] = str(Path(folder) / f"{self.info.index}-ids.npy")
-        np.save(files["ids"], probe.triangle_ids())
-        return files
-
-    def vectorizer(self) -> dict:
-        """Each kernel's final decision as the build log states it ('Kernel "name" was ...'), per method."""
-        import re
-        import pyopencl as cl
-        decisions: dict[str, str] = {}
-        for method in METHODS:
-            variant = self.renderer.variant(method=method, dtype=np.uint8)
-            programs = [("transform.cl", variant.transform_options()), ("setup.cl", variant.setup_options()),
-                        ("bin.cl", variant.bin_options()), ("raster.cl", variant.raster_options())]
-            if method != "phong":
-                programs.append(("light.cl", variant.light_options()))
-            for file_name, options in programs:
-                program = self.renderer.device.program(file_name, options)   # built already: no new build
-                log = program.get_build_info(self.info.device, cl.program_build_info.LOG)
-                for kernel, decision in re.findall(r'Kernel "(\w+)" was ([^\n]+)', log):
-                    name = f"{kernel} ({METHOD_LABELS[method]})" if file_name == "raster.cl" else kernel
-                    decisions.setdefault(name, decision.strip())
-        return {"decisions": decisions}
-
-    def stages(self) -> dict:
-        renderer = clshade.Renderer(self.scene, device=ComputeDevice(self.info, profile=True))
-        warm_up(lambda: renderer.render(method="phong", dtype=np.uint8))
-        samples, walls = [], []
-        for _ in range(STAGE_FRAMES):
-            start = time.perf_counter()
-            renderer.render(method="phong", dtype=np.uint8)
-            walls.append((time.perf_counter() - start) * 1e3)
-            samples.append(renderer.stage_times_ms())
-        stages = {stage: statistics.median(sample.get(stage, 0.0) for sample in samples)
-                  for stage in {stage for sample in samples for stage in sample}}
-        return {"stages": stages, "frame_ms": statistics.median(walls)}
-
-
-def worker_main(source: str, size: str, up_axis: str, index: int) -> None:
-    replies = os.fdopen(os.dup(1), "w")
-    os.dup2(2, 1)   # whatever a runtime prints goes to stderr, never into the replies
-    sys.stdout = sys.stderr
-    try:
-        worker = Worker(source, size, up_axis, index)
-        replies.write(json.dumps({"ready": True}) + "\n")
-    except Exception as error:   # noqa: BLE001 - reported, with its message, by the parent
-        replies.write(json.dumps({"error": f"{type(error).__name__}: {error}"}) + "\n")
-        replies.flush()
-        return
-    replies.flush()
-    for line in sys.stdin:
-        command = json.loads(line)
-        name = command.pop("command")
-        try:
-            reply = getattr(worker, name)(**command)
-        except Exception as error:   # noqa: BLE001
-            reply = {"error": f"{type(error).__name__}: {error}"}
-        replies.write(json.dumps(reply) + "\n")
-        replies.flush()
-
+# -- running the children -------------------------------------------------------------------------------------
 
 class WorkerProcess:
+    """A device's worker (bench/devices_child.py --worker), asked one command at a time."""
+
     def __init__(self, args: argparse.Namespace, info: DeviceInfo, log_folder: Path):
         self.info = info
         self.log = open(log_folder / f"worker-{info.index}.log", "w")
         # pyopencl's binary cache off: every program is built from source, so that its build log holds the
         # compiler's remarks (a program loaded from a cached binary has none)
         self.process = subprocess.Popen(
-            [sys.executable, str(HERE), "--worker", str(info.index), *child_scene_args(args)],
+            [sys.executable, str(CHILD), "--worker", str(info.index), *child_scene_args(args)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log, text=True,
             env={**os.environ, "PYOPENCL_NO_CACHE": "1"})
         self.failed: Optional[str] = None
@@ -224,14 +122,14 @@ def child_scene_args(args: argparse.Namespace) -> list[str]:
     return [str(args.scene), "--size", args.size, "--up-axis", args.up_axis]
 
 
-# -- the parent -----------------------------------------------------------------------------------------------
+# -- the measurements -----------------------------------------------------------------------------------------
 
 def first_frames(args: argparse.Namespace, devices: list[DeviceInfo], failures: dict) -> dict:
     """{index: {"cold": result, "warm": result, "pyopencl": result or None}}, each the median run's numbers."""
     from pyopencl.characterize import has_src_build_cache
 
     def run(info: DeviceInfo, env: dict) -> Optional[dict]:
-        command = [sys.executable, str(HERE), "--first-frame", str(info.index), *child_scene_args(args)]
+        command = [sys.executable, str(CHILD), "--first-frame", str(info.index), *child_scene_args(args)]
         try:
             done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=CHILD_TIMEOUT_S)
         except subprocess.TimeoutExpired:
@@ -297,91 +195,6 @@ def agreement(scene: clshade.Scene, crop: tuple, replies: dict) -> dict:
     return out
 
 
-def fmt(value: Optional[float], digits: int = 2, suffix: str = "") -> str:
-    return "—" if value is None else f"{value:.{digits}f}{suffix}"
-
-
-def short_label(info: DeviceInfo) -> str:
-    if info.pocl_version:
-        return f"[{info.index}] PoCL {'.'.join(map(str, info.pocl_version))}"
-    return f"[{info.index}] {info.platform.split(' OpenCL')[0]}"
-
-
-def report(args, scene, devices, default, first, times, builds, matches, crop, decisions, stages, failures,
-           wall_s, loads) -> str:
-    triangles = sum(len(mesh.faces) for mesh in scene.meshes)
-    lines = [f"scene: {args.scene.name} ({triangles} triangles) at {args.size}; default device "
-             f"[{default.index}]; run {time.strftime('%Y-%m-%d %H:%M')}, {wall_s / 60:.1f} min",
-             f"machine: {machine_description(default.label)}; load average {loads[0]:.2f} at the start, "
-             f"{loads[1]:.2f} at the end", ""]
-    lines += ["devices:"] + [f"- {short_label(info)}: {info.label}" for info in devices] + [""]
-
-    default_medians = {method: statistics.median(t for r in times[default.index][method] for t in r)
-                       if times[default.index][method] else None for method in METHODS}
-    lines += [f"Steady frames: medians of {args.rounds} rounds x {args.frames} frames (uint8, readback included), "
-              f"ratio to [{default.index}] (per round: the range of the rounds' own ratios). First frame: "
-              f"Renderer(scene) to the first Phong image, s (median of {args.first_runs}); builds: programs "
-              f"after the three methods' frames; raster build: ComputeDevice.program('raster.cl') in the cold "
-              f"run, s. Agreement on the {crop[2]}x{crop[3]} crop at ({crop[0]}, {crop[1]}): pixels whose "
-              f"triangle differs from the reference's / max abs colour difference where they agree "
-              f"(flat, Gouraud, Phong).", "",
-              "| device | flat ms | Gouraud ms | Phong ms | first frame cold | warm | pyopencl cache | builds "
-              "| raster build cold / warm | ids differ | max abs |",
-              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
-    for info in devices:
-        cells = [short_label(info)]
-        for method in METHODS:
-            rounds = times[info.index][method]
-            if not rounds or default_medians[method] is None:
-                cells.append("fails")
-                continue
-            median = statistics.median(t for r in rounds for t in r)
-            if info.index == default.index:
-                cells.append(f"{median:.1f} (1)")
-                continue
-            per_round = [statistics.median(mine) / statistics.median(theirs)
-                         for mine, theirs in zip(rounds, times[default.index][method])]
-            cells.append(f"{median:.1f} ({median / default_medians[method]:.2f}, "
-                         f"{min(per_round):.2f}-{max(per_round):.2f})")
-        phases = first[info.index]
-        cells += [fmt(phases["cold"] and phases["cold"]["first_s"]), fmt(phases["warm"] and phases["warm"]["first_s"]),
-                  fmt(phases["pyopencl"]["first_s"]) if phases["pyopencl"] else "n/a"]
-        cells.append(str(builds.get(info.index, "—")))
-        raster = [phases[p]["build_s"].get("raster.cl") if phases[p] else None for p in ("cold", "warm")]
-        cells.append(f"{fmt(raster[0])} / {fmt(raster[1])}")
-        match = matches.get(info.index)
-        if match:
-            cells.append(str(match["phong"].id_mismatches))
-            cells.append(", ".join(f"{match[m].max_abs:.1e}" for m in METHODS))
-        else:
-            cells += ["—", "—"]
-        lines.append("| " + " | ".join(cells) + " |")
-
-    lines += ["", f"Device time per stage of one Phong frame, ms (profiling queue, median of {STAGE_FRAMES}; "
-                  f"'frame' is the wall time of the same frames):", "",
-              "| device | " + " | ".join(STAGES) + " | sum | frame |", "| --- |" + " ---: |" * (len(STAGES) + 2)]
-    for info in devices:
-        if info.index not in stages:
-            continue
-        s = stages[info.index]
-        lines.append(f"| {short_label(info)} | " + " | ".join(fmt(s['stages'].get(stage), 2) if stage in s['stages']
-                                                           else "—" for stage in STAGES)
-                     + f" | {sum(s['stages'].values()):.2f} | {s['frame_ms']:.2f} |")
-
-    kernels = sorted({kernel for d in decisions.values() for kernel in d})
-    if kernels:
-        lines += ["", "Vectorizer decisions stated in the build logs (final, per kernel; '—': the log states none):",
-                  "", "| kernel | " + " | ".join(short_label(info) for info in devices) + " |",
-                  "| --- |" + " --- |" * len(devices)]
-        for kernel in kernels:
-            lines.append(f"| {kernel} | " + " | ".join(decisions.get(info.index, {}).get(kernel, "—")
-                                                      for info in devices) + " |")
-    if failures:
-        lines += ["", "Failures:"] + [f"- {short_label(info)}: {message}" for info in devices
-                                      for message in failures.get(info.index, [])]
-    return "\n".join(lines)
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scene", nargs="?", type=Path, default=DEFAULT_MESH,
@@ -392,15 +205,7 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=10, help="frames per method, device and round (default 10)")
     parser.add_argument("--first-runs", type=int, default=2, help="runs of each first-frame case (default 2)")
     parser.add_argument("--out", type=Path, help="also write the report here (markdown)")
-    parser.add_argument("--worker", type=int, help=argparse.SUPPRESS)
-    parser.add_argument("--first-frame", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.worker is not None:
-        worker_main(str(args.scene), args.size, args.up_axis, args.worker)
-        return 0
-    if args.first_frame is not None:
-        first_frame_child(str(args.scene), args.size, args.up_axis, args.first_frame)
-        return 0
     if min(args.rounds, args.frames, args.first_runs) < 1:
         parser.error("--rounds, --frames and --first-runs must be at least 1")
     if not args.scene.is_file():
@@ -442,7 +247,7 @@ def main() -> int:
         matches = agreement(scene, crop, replies)
         stages = {}
         for worker in live:
-            reply = worker.ask("stages")
+            reply = worker.ask("stages", frames=STAGE_FRAMES)
             if "error" in reply:
                 failures.setdefault(worker.info.index, []).append(f"stage times: {reply['error']}")
             else:

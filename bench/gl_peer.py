@@ -21,7 +21,8 @@ from clshade.transforms import look_at_rotation, perspective, translation
 
 
 class PeerUnavailable(RuntimeError):
-    """EGL, an OpenGL 3.3 context or llvmpipe is missing: the message says which."""
+    """moderngl, EGL, an OpenGL 3.3 context or llvmpipe is missing, or the peer's process failed: the message
+    says which."""
 
 
 VERTEX = """

@@ -71,10 +71,10 @@ FAULTS = [
           "specular_power(dot3(n, h) / h_len, s->exponent)", "specular_power(dot3(n, h), s->exponent)"),
     Fault("reflection_sign", "the Phong reflection vector with the wrong sign (l - 2 (l.n) n)",
           "kernels/lighting.h",
-          "vec3_lanes r = sub3(scale3(n, 2 * ln), l);", "vec3_lanes r = sub3(l, scale3(n, 2 * ln));"),
-    # -- shading (shade.h, light.cl) -----------------------------------------------------------------------------
+          "return sub3(scale3(n, 2 * ln), l);", "return sub3(l, scale3(n, 2 * ln));"),
+    # -- shading (phong_shading.h, store.h, light.cl) ------------------------------------------------------------
     Fault("no_renormalize", "Phong shading's interpolated normals not renormalized (a misspelt build option)",
-          "kernels/shade.h",
+          "kernels/phong_shading.h",
           "#ifdef RENORMALIZE", "#ifdef RENORMALISE"),
     Fault("gouraud_unclamped", "Gouraud's vertex colours interpolated before clamping each to [0, 1]",
           "kernels/light.cl",
@@ -82,9 +82,10 @@ FAULTS = [
           "vec3_lanes color = illuminate(load3(p->position), load3(p->normal), &s, lights, n_lights);"),
     Fault("flat_at_first_vertex", "flat shading lit at the triangle's first vertex instead of its centroid",
           "kernels/light.cl",
-          "put3((world[f.x] + world[f.y] + world[f.z]) / 3.0f, k, p.position);", "put3(world[f.x], k, p.position);"),
+          "put3((vertices[f.x].position + vertices[f.y].position + vertices[f.z].position) / 3.0f, k, p.position);",
+          "put3(vertices[f.x].position, k, p.position);"),
     Fault("uint8_truncates", "the 8-bit output truncated, its rounding (the 2^23 bias) removed",
-          "kernels/shade.h",
+          "kernels/store.h",
           "return WITH_LANES(as_int)(clamp(v * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - as_int(ROUNDING_BIAS);",
           "return WITH_LANES(convert_int)(clamp(v * 255.0f, 0.0f, 255.0f));"),
     # -- rasterization (raster_tri.h, raster.cl, setup.cl, bin.h) -----------------------------------------------
@@ -102,7 +103,7 @@ FAULTS = [
           "chunk_float q0 = e0, q1 = e1, q2 = e2;"),
     Fault("clipped_bary_swapped", "a clipped piece's second vertex given its third's barycentrics",
           "kernels/setup.cl",
-          "piece_barys[used].vertex[1] = poly.bary[a];", "piece_barys[used].vertex[1] = poly.bary[b];"),
+          "out->piece_barys[used].vertex[1] = poly.bary[a];", "out->piece_barys[used].vertex[1] = poly.bary[b];"),
     Fault("tile_border_off_by_one", "a large triangle's tile test stops one pixel column short of the tile's "
           "right border",
           "kernels/bin.h",
@@ -122,12 +123,12 @@ FAULTS = [
           "return np.linalg.inv(model[:3, :3]).T", "return np.linalg.inv(model[:3, :3])"),
     Fault("mirror_cull_inverted", "a mirroring model matrix (negative determinant) reverses the triangles' "
           "winding, as glTF's node rule does for a mesh file: back-face culling then removes its front faces",
-          "clshade/pipeline.py",
+          "clshade/packing.py",
           "face[:, :3] = mesh.faces + base",
           "face[:, :3] = (mesh.faces[:, ::-1] if np.linalg.det(mesh.matrix[:3, :3]) < 0 else mesh.faces) + base"),
     Fault("light_not_eye_relative", "point lights' positions not made eye-relative like the vertices' (the "
           "eye's offset dropped)",
-          "clshade/pipeline.py",
+          "clshade/packing.py",
           "offset = np.asarray(light.position, dtype=np.float64) - eye",
           "offset = np.asarray(light.position, dtype=np.float64)"),
 ]
@@ -323,7 +324,7 @@ def mutation_run(faults: list[Fault], subset: list[str], tests: Path, args: argp
     if args.device is None:
         # chosen once, on the unmutated code: a mutant's tests must neither probe the devices with broken kernels
         # nor run on another device than the baseline's
-        from clshade.device import choose_device
+        from clshade.device_choice import choose_device
         args.device = str(choose_device().index)
     if not args.no_baseline:
         baseline = run_subset(None, subset, tests, args.timeout, args.device)

@@ -25,7 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import clshade  # noqa: E402
-from clshade.device import ComputeDevice, choose_device  # noqa: E402
+from clshade.device import ComputeDevice
+from clshade.device_choice import choose_device  # noqa: E402
 from clshade.procedural import uv_sphere  # noqa: E402
 from clshade.timing import frame_times_ms, machine_description  # noqa: E402
 

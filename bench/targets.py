@@ -22,8 +22,10 @@ import clshade
 from clshade.device import list_devices
 from clshade.procedural import uv_sphere
 from clshade.timing import machine_description
+from gl_peer import PeerUnavailable
 from scaling import scene_file
-from vs_llvmpipe import PeerUnavailable, compare_with_peer
+from vs_llvmpipe import compare_with_peer
+
 
 def target_scenes(folder: Path) -> list[tuple[str, Path]]:
     """(label, scene file): the ~70k-triangle sphere filling most of the frame, and it subdivided to ~1M."""

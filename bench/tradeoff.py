@@ -26,7 +26,7 @@ import numpy as np
 from skimage.metrics import structural_similarity
 
 import clshade
-from clshade.choose import candidates
+from clshade.choose import candidates as variants, label   # the variants --min-ssim chooses from
 from clshade.meshes import make_mesh
 from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import render_reference
@@ -100,18 +100,6 @@ DEFAULT_SCENES = {"sphere-8x16": lambda: sphere_case(8, 16), "sphere-16x32": lam
 def load_case(name: str) -> Case:
     """A built-in scene by name, else a scene TOML file (no exact image)."""
     return DEFAULT_SCENES[name]() if name in DEFAULT_SCENES else Case(Path(name).stem, clshade.load_scene(name))
-
-
-def variants(has_fp64: bool) -> list[dict]:
-    """Every variant of the scene's model (the same set --min-ssim chooses from)."""
-    return candidates(has_fp64)
-
-
-def label(v: dict) -> str:
-    """A short name: phong/f32/fast/renorm/spec (flat and Gouraud have no renormalize part)."""
-    parts = [v["method"], "f32" if v["precision"] == "float32" else "f64", v["math"]]
-    parts += ["renorm" if v["renormalize"] else "raw"] if v["method"] == "phong" else []
-    return "/".join(parts + ["spec" if v["kernels"] == "specialized" else "gen"])
 
 
 def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict], dict, str]:

@@ -28,12 +28,9 @@ import numpy as np
 import clshade
 from clshade.scenefile import parse_size
 from clshade.timing import frame_times_ms, machine_description
+from gl_peer import PeerUnavailable   # the class only: the peer itself runs in a process of its own
 
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
-
-
-class PeerUnavailable(RuntimeError):
-    """EGL, moderngl or llvmpipe is missing: the message says which."""
 
 
 def run_peer(scene_arg: str, size: str, methods: str, frames: int, out: Path) -> dict:

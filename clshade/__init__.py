@@ -10,7 +10,7 @@ from clshade.api import render
 from clshade.compare import Comparison, compare
 from clshade.default_scene import default_scene
 from clshade.errors import ClshadeError, DeviceError, SceneError
-from clshade.pipeline import Renderer
+from clshade.renderer import Renderer
 from clshade.scene import Camera, Light, Material, Mesh, Output, Scene, Shading
 from clshade.scenefile import load_scene
 

@@ -8,7 +8,7 @@ from typing import Optional, Union
 import numpy as np
 
 from clshade.errors import UsageError
-from clshade.pipeline import Renderer
+from clshade.renderer import Renderer
 from clshade.scene import Scene
 from clshade.scenefile import load_scene
 
@@ -38,7 +38,8 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         if given:
             raise UsageError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
         from clshade.choose import choose_variant
-        from clshade.device import ComputeDevice, choose_device
+        from clshade.device import ComputeDevice
+        from clshade.device_choice import choose_device
         # the probe's device is the frame's: the chosen variant is built already
         device = ComputeDevice(choose_device(device))
         choice = choose_variant(scene, min_ssim, device=device)

@@ -19,9 +19,10 @@ from typing import Optional, Union
 import numpy as np
 
 from clshade.compare import compare
-from clshade.device import ComputeDevice, choose_device
+from clshade.device import ComputeDevice
+from clshade.device_choice import choose_device
 from clshade.errors import UsageError
-from clshade.pipeline import Renderer
+from clshade.renderer import Renderer
 from clshade.reference import render_reference
 from clshade.scene import KERNELS, MATHS, METHODS, Scene
 from clshade.timing import median_frame_ms, warm_up
@@ -39,9 +40,7 @@ class Measurement:
 
     @property
     def label(self) -> str:
-        o = self.options
-        return (f"{o['method']}/{o['precision']}/{o['math']}/"
-                f"{'renorm' if o['renormalize'] else 'no-renorm'}/{o['kernels']}")
+        return label(self.options)
 
 
 @dataclass(frozen=True)
@@ -62,6 +61,13 @@ class Choice:
         return (f"min-ssim {self.min_ssim}: chose {self.chosen.label} ({verdict}): SSIM {self.chosen.ssim:.5f} "
                 f"on the {w}x{h} probe at ({x0}, {y0}){timing}; "
                 f"{sum(m.ssim >= self.min_ssim for m in self.measured)} of {len(self.measured)} variants met it")
+
+
+def label(options: dict) -> str:
+    """A variant's short name: phong/f32/fast/renorm/spec (flat and Gouraud have no renormalize part)."""
+    parts = [options["method"], "f32" if options["precision"] == "float32" else "f64", options["math"]]
+    parts += ["renorm" if options["renormalize"] else "raw"] if options["method"] == "phong" else []
+    return "/".join(parts + ["spec" if options["kernels"] == "specialized" else "gen"])
 
 
 def candidates(has_fp64: bool) -> list[dict]:

@@ -89,7 +89,8 @@ def _compare(args: argparse.Namespace) -> None:
 
 
 def _info(args: argparse.Namespace) -> None:
-    from clshade.device import DEVICE_ENV, choose_device, list_devices
+    from clshade.device import list_devices
+    from clshade.device_choice import DEVICE_ENV, choose_device
     from clshade.probe import cache_path, probe
 
     devices = list_devices()

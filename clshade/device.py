@@ -1,14 +1,7 @@
-"""OpenCL devices, contexts and kernel builds.
-
-Device rule (also printed by `clshade info`): the device named by `device=` / `--device` / the environment
-variable CLSHADE_DEVICE; else, where there is one device, that one; else the fastest of those whose kernels
-build and run, by a probe frame measured once per machine and cached (clshade.probe); else (none works) the CPU
-device of the newest PoCL, else the first CPU device, else the first device, whose error a frame then reports.
-Simulators (Oclgrind, a checker, not a renderer) are used only when named. A name is a device index as
-`clshade info` lists it, or a case-insensitive part of "platform version / device name".
-"""
+"""OpenCL devices, contexts and kernel builds. Which device a frame uses by default: clshade.device_choice."""
 from __future__ import annotations
 
+import functools
 import os
 import re
 import threading
@@ -17,15 +10,14 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Sequence
 
 import pyopencl as cl
 
+from clshade.constants import PROGRAM_CACHE_SIZE
 from clshade.errors import DeviceError
 
-DEVICE_ENV = "CLSHADE_DEVICE"
 KERNEL_DIR_ENV = "CLSHADE_KERNEL_DIR"   # kernel_dir()'s override, for development
-PROGRAM_CACHE_SIZE = 64   # built programs kept per context: a variant is four, and the stages share many
 
 
 @dataclass(frozen=True)
@@ -75,38 +67,6 @@ def list_devices() -> list[DeviceInfo]:
     return found
 
 
-def default_device(devices: Sequence[DeviceInfo]) -> DeviceInfo:
-    real = [info for info in devices if not info.is_simulator] or list(devices)
-    if len(real) > 1:
-        from clshade.probe import fastest_working   # it renders, so it needs the pipeline
-        fastest = fastest_working(real)
-        if fastest is not None:
-            return fastest
-    cpus = [info for info in real if info.is_cpu]
-    if cpus:
-        return max(cpus, key=lambda info: (info.pocl_version, -info.index))
-    return real[0]
-
-
-def choose_device(name: Optional[str] = None) -> DeviceInfo:
-    """The device `name` selects (see the module docstring), or the default rule's."""
-    devices = list_devices()
-    if not devices:
-        raise DeviceError("no OpenCL device found (pip install pocl-binary-distribution provides a CPU one)")
-    name = name if name is not None else os.environ.get(DEVICE_ENV) or None
-    if name is None:
-        return default_device(devices)
-    if re.fullmatch(r"[0-9]+", name.strip()):
-        index = int(name)
-        if index < len(devices):
-            return devices[index]
-        raise DeviceError(f"device {index}: no such device (there are {len(devices)}; see `clshade info`)")
-    matches = [info for info in devices if name.lower() in info.label.lower()]
-    if not matches:
-        raise DeviceError(f"device {name!r}: matches no OpenCL device (see `clshade info`)")
-    return matches[0]
-
-
 def kernel_dir() -> Path:
     """The OpenCL sources: inside the installed package, or the source tree's kernels/.
 
@@ -129,18 +89,33 @@ def kernel_dir() -> Path:
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$', re.MULTILINE)
 
 
-def kernel_source(file_name: str, _seen: Optional[set[str]] = None) -> str:
-    """A kernel source with its local #includes inlined, once each: the text handed to the compiler is then the
-    whole program, so every compiler's cache keys on everything the binary depends on."""
-    seen = set() if _seen is None else _seen
-    seen.add(file_name)
+def kernel_source(file_name: str, _including: tuple[str, ...] = ()) -> str:
+    """A kernel source with its local #includes inlined: the text handed to the compiler is then the whole
+    program, so every compiler's cache keys on everything the binary depends on. Each #include is inlined where
+    it stands, under the preprocessor conditions around it, and the headers' guards keep one copy of each."""
+    if file_name in _including:
+        raise DeviceError(f"{file_name}: included by itself, through {' -> '.join(_including)}")
     text = (kernel_dir() / file_name).read_text()
+    return _INCLUDE.sub(lambda match: kernel_source(match.group(1), (*_including, file_name)), text)
 
-    def inline(match: re.Match) -> str:
-        header = match.group(1)
-        return "" if header in seen else kernel_source(header, seen)
 
-    return _INCLUDE.sub(inline, text)
+_COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.DOTALL)
+
+
+def kernel_arguments(file_name: str, kernel_name: str) -> tuple[str, ...]:
+    """The names of a kernel's parameters, in order, as its source declares them: the host binds arguments by
+    these names (clshade.stages). Read from the source rather than asked of the runtime, because building with
+    -cl-kernel-arg-info slows some of PoCL's kernels (tests/test_layout.py holds the two to agree)."""
+    return _declared_arguments(kernel_dir() / file_name, kernel_name)
+
+
+@functools.lru_cache(maxsize=None)
+def _declared_arguments(path: Path, kernel_name: str) -> tuple[str, ...]:
+    text = _COMMENT.sub(" ", path.read_text())
+    match = re.search(r"__kernel\s+void\s+" + re.escape(kernel_name) + r"\s*\(([^)]*)\)", text)
+    if match is None:
+        raise DeviceError(f"{path.name}: no kernel {kernel_name}")
+    return tuple(re.findall(r"(\w+)\s*$", parameter.strip())[0] for parameter in match.group(1).split(","))
 
 
 class ComputeDevice:

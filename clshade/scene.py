@@ -2,14 +2,20 @@
 
 A `Scene` is built by `clshade.scenefile.load_scene` (from TOML) or directly by code (the built-in default
 scene). All geometry is float64 on the host; the pipeline converts to float32 relative to the eye.
+
+Plain data that every layer imports, so it imports none of them: the checks of what a caller may change
+(`Scene.with_options`: the size and the `[shading]` options) are here, with their limits, over `checks.py`;
+everything else a scene file or a code-built scene is held to is checked by `scenefile.py`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Any, Literal, Optional
 
 import numpy as np
+
+from clshade import checks
 
 Vec3 = tuple[float, float, float]
 
@@ -19,6 +25,11 @@ CULLS = ("none", "back")
 PRECISIONS = ("float32", "float64")
 MATHS = ("precise", "fast")
 KERNELS = ("specialized", "generic")
+SHADING_CHOICES = {"method": METHODS, "model": MODELS, "cull": CULLS, "precision": PRECISIONS, "math": MATHS,
+                   "kernels": KERNELS}
+
+MAX_SIDE = 16384          # px: output width and height, each 1 ..= MAX_SIDE
+MAX_PIXELS = 2 ** 26      # px: width * height
 
 
 @dataclass(frozen=True)
@@ -121,8 +132,6 @@ class Scene:
 
     def with_options(self, *, size: Optional[tuple[int, int]] = None, **shading: object) -> "Scene":
         """A copy with the output size and/or `[shading]` options replaced (None values are ignored)."""
-        from clshade.scenefile import validate_shading, validate_size  # validation lives at the edge
-
         scene = self
         if size is not None:
             width, height = validate_size(self.name, size)
@@ -132,3 +141,39 @@ class Scene:
             scene = replace(scene, shading=validate_shading(self.name, {**self.shading.__dict__, **chosen},
                                                              key_prefix="option "))
         return scene
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# What a caller may change: checked here, for Scene.with_options, and by the scene file reader with the same rules
+
+
+def validate_size(scene_name: str, size: Any, key_prefix: str = "option size.") -> tuple[int, int]:
+    """(width, height) in pixels: integers, each 1 ..= 16384, and width * height <= 2^26.
+
+    key_prefix names the keys in messages: "option size." for the library/CLI size option (`option size.width`),
+    "output." for the scene file (`output.width`).
+    """
+    if not isinstance(size, (list, tuple)) or len(size) != 2:
+        raise checks.error(scene_name, key_prefix.rstrip("."), f"expected (width, height), got {checks.show(size)}")
+    width_key, height_key = f"{key_prefix}width", f"{key_prefix}height"
+    width, height = checks.integer(scene_name, width_key, size[0]), checks.integer(scene_name, height_key, size[1])
+    for key, side in ((width_key, width), (height_key, height)):
+        if not 1 <= side <= MAX_SIDE:
+            raise checks.error(scene_name, key, f"must be in 1..{MAX_SIDE}, got {side}")
+    if width * height > MAX_PIXELS:
+        raise checks.error(scene_name, f"{width_key} * {height_key}",
+                           f"must be <= 2^26 = {MAX_PIXELS} pixels, got {width} * {height} = {width * height}")
+    return width, height
+
+
+def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.") -> Shading:
+    """A `Shading` from a table of option values (missing ones take their defaults).
+
+    key_prefix names the keys in messages: "shading." for the scene file, "option " for library/CLI options.
+    """
+    checks.check_keys(scene_name, key_prefix, table, (*SHADING_CHOICES, "renormalize"))
+    values: dict[str, Any] = {field: checks.choice(scene_name, key_prefix + field, table[field], choices)
+                              for field, choices in SHADING_CHOICES.items() if field in table}
+    if "renormalize" in table:
+        values["renormalize"] = checks.boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
+    return Shading(**values)

@@ -1,6 +1,7 @@
 """Reading a scene file: TOML -> validated `Scene` (docs/scene-format.md describes the format).
 
-Validation happens here, once: every later stage trusts the Scene. Every problem is a `SceneError` whose message
+Validation happens here, once (the size and `[shading]` with scene.py's checks): every later stage trusts the
+Scene. Every problem is a `SceneError` whose message
 starts with the scene file's name and then names the key, e.g.
 `scene.toml: light[2].attenuation: expected 3 numbers, got 2`.
 """
@@ -20,18 +21,15 @@ import numpy as np
 from clshade import values as read
 from clshade.errors import SceneError, UsageError
 from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, read_mesh_file
-from clshade.scene import (CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS, Camera, Light, Material, Mesh,
-                           Output, Scene, Shading, Vec3)
+# the size and [shading] checks live with the Scene, whose with_options() uses them; the file's output and
+# [shading] tables are read with them too, and callers find them here beside the other validators
+from clshade.scene import Camera, Light, Material, Mesh, Output, Scene, Vec3, validate_shading, validate_size
 
-MAX_SIDE = 16384          # output width and height, each 1 ..= MAX_SIDE
-MAX_PIXELS = 2 ** 26      # width * height
 MIN_UP_SINE = 1e-6        # |unit(up) x unit(target - eye)| must be at least this
 
 _TOP_KEYS = ("output", "camera", "shading", "mesh", "light")
 _OUTPUT_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov_y", "near", "far")
-_SHADING_CHOICES = {"method": METHODS, "model": MODELS, "cull": CULLS, "precision": PRECISIONS, "math": MATHS,
-                    "kernels": KERNELS}
 _MESH_KEYS = ("path", "vertices", "faces", "vertex_normals", "normals", "fit", "matrix", "material")
 _INLINE_KEYS = ("vertices", "faces", "vertex_normals")
 _MATERIAL_KEYS = ("ka", "kd", "ks", "shininess", "blinn_shininess")
@@ -47,39 +45,7 @@ _SIZE_TEXT = re.compile(r"([0-9]+)[xX]([0-9]+)", re.ASCII)
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# Public validators, also used by `Scene.with_options` and `Renderer.update`
-
-
-def validate_size(scene_name: str, size: Any, key_prefix: str = "option size.") -> tuple[int, int]:
-    """(width, height) in pixels: integers, each 1 ..= 16384, and width * height <= 2^26.
-
-    key_prefix names the keys in messages: "option size." for the library/CLI size option (`option size.width`),
-    "output." for the scene file (`output.width`).
-    """
-    if not isinstance(size, (list, tuple)) or len(size) != 2:
-        raise read.error(scene_name, key_prefix.rstrip("."), f"expected (width, height), got {read.show(size)}")
-    width_key, height_key = f"{key_prefix}width", f"{key_prefix}height"
-    width, height = read.integer(scene_name, width_key, size[0]), read.integer(scene_name, height_key, size[1])
-    for key, side in ((width_key, width), (height_key, height)):
-        if not 1 <= side <= MAX_SIDE:
-            raise read.error(scene_name, key, f"must be in 1..{MAX_SIDE}, got {side}")
-    if width * height > MAX_PIXELS:
-        raise read.error(scene_name, f"{width_key} * {height_key}",
-                     f"must be <= 2^26 = {MAX_PIXELS} pixels, got {width} * {height} = {width * height}")
-    return width, height
-
-
-def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.") -> Shading:
-    """A `Shading` from a table of option values (missing ones take their defaults).
-
-    key_prefix names the keys in messages: "shading." for the scene file, "option " for library/CLI options.
-    """
-    read.check_keys(scene_name, key_prefix, table, (*_SHADING_CHOICES, "renormalize"))
-    values: dict[str, Any] = {field: read.choice(scene_name, key_prefix + field, table[field], choices)
-                              for field, choices in _SHADING_CHOICES.items() if field in table}
-    if "renormalize" in table:
-        values["renormalize"] = read.boolean(scene_name, key_prefix + "renormalize", table["renormalize"])
-    return Shading(**values)
+# Public validators, also used by `Renderer` and `Renderer.update`
 
 
 def validate_camera(scene_name: str, camera: Any) -> Camera:

@@ -11,16 +11,16 @@ from typing import Callable
 
 import numpy as np
 
-from clshade.pipeline import Renderer
+from clshade.renderer import Renderer
 
 
 WARM_UP_S = 0.5
 
 
 def warm_up(draw: Callable[[], object], seconds: float = WARM_UP_S) -> None:
-    """Untimed frames, at least one (it builds the kernels) and for at least `seconds`: with one warm-up frame
-    only, the first ~20 timed frames of a process ran about 2 ms slower than the rest at 640x480 (the runtime's
-    threads and the caches settling). The OpenGL peer warms up the same way."""
+    """Untimed frames, at least one (it builds the kernels) and for at least `seconds`: after a single warm-up
+    frame a process's first timed frames are still slower than the rest, while the runtime's threads and the
+    caches settle (docs/performance.md, "How frames are timed"). The OpenGL peer warms up the same way."""
     start = time.perf_counter()
     draw()
     while time.perf_counter() - start < seconds:

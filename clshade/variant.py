@@ -11,17 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+from clshade.constants import (MAX_SPECIALIZED_EXPONENTS, MAX_SPECIALIZED_LIGHTS, MAX_SQUARING_EXPONENT, TILE_H,
+                                TILE_W)
 from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
 from clshade.scene import Scene, Shading
-
-# A tile is one raster work-item. 32 x 32 pixels amortize each triangle's setup over more of its rows and cut the
-# triangles listed in two tiles; against 16 x 16, frames took 3-5 % less time at 640 x 480 and 7-13 % less with
-# 69k triangles at 1080p (Debian's PoCL 3.1, 2 cores).
-TILE_W = 32
-TILE_H = 32
-MAX_SPECIALIZED_LIGHTS = 8
-MAX_SQUARING_EXPONENT = 2 ** 24   # integers up to here are exact in float32; pow() takes larger ones
-MAX_SPECIALIZED_EXPONENTS = 4     # more integer exponents are raised by a loop over their bits
 
 
 @dataclass(frozen=True)

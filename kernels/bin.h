@@ -19,24 +19,24 @@
 #define BLOCK_MASK_SHIFT 24
 #define BLOCK_FRONT_BIT (1 << 28)
 
-/* Where binning puts a slot. Counting (setup, lists = 0) adds it to its tiles' counts. Listing (the bin stage)
- * writes it into its tiles' lists: a front face from the list's start, at the front cursor (the scan set it to
- * the list's offset), anything else from its end, at the back cursor (the next list's offset), so that each list
- * holds its front faces first, which the raster stage draws first (raster.cl says why). */
+/* Where binning puts a slot. Counting (setup) adds it to its tiles' counts. Listing (the bin stage) writes it into
+ * its tiles' lists (tile_bin_t in types.h): a front face at the front cursor, anything else at the back cursor,
+ * so that each list holds its front faces first, which the raster stage draws first. */
 typedef struct {
-    __global volatile int *counters;       /* counting: triangles per tile; listing: the front cursors */
-    __global volatile int *back_cursors;   /* listing only */
-    __global int *lists;                   /* listing only */
+    __global int *tile_counts;             /* counting only */
+    __global tile_bin_t *tiles;            /* listing only */
+    __global int *lists;                   /* listing only: 0 when counting, which then folds the listing away */
     int capacity;                          /* of the lists: past it, the host draws the frame again with more */
 } bins_t;
 
 void bin_in_tile(int tile, int slot, int front, const bins_t *bins)
 {
     if (bins->lists == 0) {
-        atomic_inc(&bins->counters[tile]);
+        atomic_inc(&bins->tile_counts[tile]);
         return;
     }
-    int entry = front ? atomic_inc(&bins->counters[tile]) : atomic_dec(&bins->back_cursors[tile]) - 1;
+    __global tile_bin_t *bin = &bins->tiles[tile];
+    int entry = front ? atomic_inc(&bin->front) : atomic_dec(&bin->back) - 1;
     if (entry < bins->capacity)
         bins->lists[entry] = slot;
 }
@@ -60,9 +60,7 @@ int tile_touches_triangle(const edge_t e[3], int tx, int ty)
 
 /* The slot word of a screen triangle whose pixel range (covered_pixel_range(), not empty) this is. A block word
  * lists every tile of the range, with no edge tests: the raster stage's are exact, and a triangle that spans two
- * tiles nearly always touches both. Testing each tile against the edges (a corner triangle may miss one of four)
- * took 13 % of setup's time and saved the raster stage less (frames 2-3 % slower at 640x480 and 69k triangles,
- * within 1 % at 1.1M). */
+ * tiles nearly always touches both, so testing each tile costs setup more than it saves the raster stage. */
 ALWAYS_INLINE int slot_word(const raster_tri_t *rt, int4 pixels, int tiles_x)
 {
     int tx = pixels.x / TILE_W, ty = pixels.y / TILE_H;

@@ -3,9 +3,9 @@
 #define CLSHADE_HINTS_H
 
 /* Inlining is the compiler's choice in OpenCL C. LLVM's cost model sometimes keeps a call on a hot path, where
- * passing vectors and structs through the stack costs more than the work: on PoCL, raster.cl's draw_chunk took
- * 17 % more of the raster stage called than inlined, setup.cl's helpers 14 % more of setup. Clang-based compilers
- * (PoCL, Oclgrind and the GPU vendors' OpenCL) honour this attribute; others get nothing. */
+ * passing vectors and structs through the stack costs more than the work (raster.cl's draw_chunk, setup.cl's
+ * helpers). Clang-based compilers (PoCL, Oclgrind and the GPU vendors' OpenCL) honour this attribute; others get
+ * nothing. */
 #ifdef __clang__
 #define ALWAYS_INLINE __attribute__((always_inline))
 #else

@@ -6,6 +6,7 @@
 #ifndef CLSHADE_LANES_H
 #define CLSHADE_LANES_H
 
+#include "masks.h"
 #include "precision.h"
 
 #if LANES == 4 || LANES == 8
@@ -13,22 +14,21 @@
 #define EXPAND_PASTE(a, b) PASTE(a, b)               /* expands LANES before pasting */
 #define WITH_LANES(name) EXPAND_PASTE(name, LANES)   /* float -> float8 */
 typedef WITH_LANES(int) int_lanes;
+typedef WITH_LANES(float) float_lanes;
 #ifdef CLSHADE_FP64
 typedef WITH_LANES(double) real_lanes;
 typedef WITH_LANES(long) mask_lanes;     /* a double comparison's result */
 #define MASK_OF_INT(m) WITH_LANES(convert_long)(m)   /* an int comparison's result as a mask of real lanes */
+#define REAL_OF_FLOAT(v) WITH_LANES(convert_double)(v)
+#define FLOAT_OF_REAL(v) WITH_LANES(convert_float)(v)
 #else
 typedef WITH_LANES(float) real_lanes;
 typedef WITH_LANES(int) mask_lanes;
 #define MASK_OF_INT(m) (m)
+#define REAL_OF_FLOAT(v) (v)
+#define FLOAT_OF_REAL(v) (v)
 #endif
-/* PoCL's any() tests lane after lane, a branch each; an OR of halves ends in one test */
-#define OR_HALVES(mask) ((mask).lo | (mask).hi)
-#if LANES == 8
-#define ANY(mask) (OR_HALVES(OR_HALVES(OR_HALVES(mask))) < 0)
-#else
-#define ANY(mask) (OR_HALVES(OR_HALVES(mask)) < 0)
-#endif
+#define ANY(mask) WITH_LANES(ANY)(mask)
 #define SELECT(a, b, mask) select(a, b, mask)
 /* lanes from and to an array of LANES reals, one element per lane */
 #define LOAD_LANES(array) WITH_LANES(vload)(0, array)

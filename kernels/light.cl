@@ -81,39 +81,38 @@ void light_points(const points_t *p, __global const material_t *materials, __glo
 
 /* Gouraud shading: each vertex lit with its normal; w = 0 for a vertex without a normal, which the shading
  * lights with the face normal of the triangle being drawn. */
-__kernel void light_vertices(int n_vertices,
-                             __global const float4 *world,
-                             __global const float4 *normals,         /* the transform stage's; w = 0: none */
+__kernel void light_vertices(frame_params_t frame,
+                             __global const shading_vertex_t *vertices,
                              __global const int *vertex_mesh,
                              __global const material_t *materials,
-                             __global const light_t *lights, int n_lights,
-                             __global float4 *colors)
+                             __global const light_t *lights,
+                             __global float4 *lit_colors)
 {
     points_t p;
-    if (!take_points(&p, n_vertices))
+    if (!take_points(&p, frame.n_vertices))
         return;
     for (int k = 0; k < LANES; ++k) {
         int v = point_index(&p, k);
-        float4 n = normals[v];
-        put3(world[v], k, p.position);
-        put3(n, k, p.normal);
+        shading_vertex_t vertex = vertices[v];
+        put3(vertex.position, k, p.position);
+        put3(vertex.normal, k, p.normal);
         p.material[k] = vertex_mesh[v];
-        p.lit[k] = n.w > 0.0f;
+        p.lit[k] = vertex.normal.w > 0.0f;
     }
-    light_points(&p, materials, lights, n_lights, colors);
+    light_points(&p, materials, lights, frame.n_lights, lit_colors);
 }
 
 /* Flat shading: each drawn triangle lit once, at its centroid with its face normal. */
-__kernel void light_triangles(int n_tris,
+__kernel void light_triangles(frame_params_t frame,
                               __global const int4 *faces,            /* vertex indices, .w = mesh index */
-                              __global const float4 *world,
+                              __global const shading_vertex_t *vertices,
                               __global const float4 *tri_normals,    /* setup's: .w = 1 where drawn */
                               __global const material_t *materials,
-                              __global const light_t *lights, int n_lights,
-                              __global float4 *tri_colors)
+                              __global const light_t *lights,
+                              __global float4 *lit_colors)
 {
     points_t p;
-    if (!take_points(&p, n_tris))
+    if (!take_points(&p, frame.n_tris))
         return;
     int drawn = 0;
     for (int k = 0; k < LANES; ++k) {
@@ -126,9 +125,9 @@ __kernel void light_triangles(int n_tris,
         int t = point_index(&p, k);
         int4 f = faces[t];
         /* lit at the original triangle's centroid, also when the near plane clips it */
-        put3((world[f.x] + world[f.y] + world[f.z]) / 3.0f, k, p.position);
+        put3((vertices[f.x].position + vertices[f.y].position + vertices[f.z].position) / 3.0f, k, p.position);
         put3(tri_normals[t], k, p.normal);
         p.material[k] = f.w;
     }
-    light_points(&p, materials, lights, n_lights, tri_colors);
+    light_points(&p, materials, lights, frame.n_lights, lit_colors);
 }

@@ -1,6 +1,7 @@
 /* The illumination equations of the scene contract, once, for every shading method: flat, Gouraud and Phong
  * shading differ in where they call illuminate(), never in how it lights. It lights LANES points at once
- * (lanes.h): vertices (Gouraud) or triangles (flat) in light.cl, pixels in the raster stage's shading (shade.h).
+ * (lanes.h): vertices (Gouraud) or triangles (flat) in light.cl, pixels in the raster stage's shading
+ * (phong_shading.h, and gouraud_shading.h for a vertex without a normal).
  *
  * Build options:
  *   MODEL_BLINN             Blinn-Phong specular (default: Phong)
@@ -66,9 +67,9 @@ ALWAYS_INLINE real_lanes power_of(real_lanes x, const int exponent)
     return result;
 }
 
-/* x^e where each lane's e is one of the scene's exponents: every one raised unrolled, each lane taking its own.
- * With two exponents (the built-in scene's 48 and 8) Phong frames took 3-4 % less than with the loop over e's
- * bits below, which gives the same bits: the same products in the same order. */
+/* x^e where each lane's e is one of the scene's exponents: every one raised unrolled, each lane taking its own,
+ * which for a few exponents is cheaper than the loop over e's bits below and gives the same bits (the same
+ * products in the same order). */
 real_lanes power_by_squaring(real_lanes x, real_lanes e)
 {
     real_lanes result = power_of(x, SPEC_EXPONENT_1);
@@ -119,14 +120,23 @@ real_lanes attenuation(float4 abc, real_lanes d)
     return SELECT((real_lanes)REAL_MAX, 1 / denom, denom > (real)1 / REAL_MAX);
 }
 
-/* Phong shading's per-pixel lighting is inlined (hints.h): called, with its vectors passed through the stack, it
- * cost Phong frames 5-8 %. The light stages call it: inlined there too they took 9 % less time, a small part of a
- * frame, but Oclgrind 21.10 cannot run the result (an LLVM intrinsic its interpreter lacks). */
-#ifdef METHOD_PHONG
-#define ILLUMINATE_INLINING ALWAYS_INLINE
-#else
+/* Phong shading inlines illuminate() (phong_shading.h defines this). The light stages call it: inlined there, the
+ * result is more than Oclgrind 21.10 can run (an LLVM intrinsic its interpreter lacks). */
+#ifndef ILLUMINATE_INLINING
 #define ILLUMINATE_INLINING
 #endif
+
+/* The mirror direction of l about n, r = 2 (l . n) n - l, given ln = l . n */
+vec3_lanes reflect(vec3_lanes l, vec3_lanes n, real_lanes ln)
+{
+    return sub3(scale3(n, 2 * ln), l);
+}
+
+/* Blinn's halfway vector h = l + v, left undivided: the caller divides n . h by |h|, which may be 0 */
+vec3_lanes halfway(vec3_lanes l, vec3_lanes v)
+{
+    return add3(l, v);
+}
 
 /* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. */
 ILLUMINATE_INLINING vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s,
@@ -166,12 +176,12 @@ ILLUMINATE_INLINING vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surf
         vec3_lanes term = mul3(scale3(s->kd, ln), uniform3(light->diffuse));
 #ifndef NO_SPECULAR
 #ifdef MODEL_BLINN
-        vec3_lanes h = add3(l, v);
+        vec3_lanes h = halfway(l, v);
         real_lanes h_len = length3(h);
         /* l = -v: the halfway vector has no direction and the highlight is 0 */
         real_lanes spec = SELECT((real_lanes)0, specular_power(dot3(n, h) / h_len, s->exponent), h_len > 0);
 #else
-        vec3_lanes r = sub3(scale3(n, 2 * ln), l);
+        vec3_lanes r = reflect(l, n, ln);
         real_lanes spec = specular_power(dot3(r, v), s->exponent);
 #endif
         term = add3(term, mul3(scale3(s->ks, spec), uniform3(light->specular)));

@@ -1,27 +1,20 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
- * into the tile's visibility buffer (the original triangle index per pixel, and for Gouraud and Phong its
- * perspective-correct barycentrics), which stage 5 (shade.h) then colours, each pixel once.
+ * into the tile's visibility buffer (tile.h), which stage 5 (shade.h) then colours, each pixel once, or
+ * debug_output.h writes out.
  * One work-item per tile, its visibility buffer in private memory: tiles run in parallel and none writes
  * another's pixels, and nothing of the buffer goes through global memory. A triangle is walked only over the
  * tile rows and columns its bounding box spans, eight pixels of a row at a time in vector lanes, so that a CPU
  * compiler maps them to SIMD instructions.
- * Build options: TILE_W (a multiple of 8), TILE_H, plus shade.h's; or, for debug outputs written to an int
- * image instead of colours, TRIANGLE_IDS: the triangle drawn at each pixel, -1 for the background, or
- * COVERAGE_COUNT: how many screen triangles cover each pixel centre (no depth test), so that watertightness can
- * be tested directly. */
+ * Build options: TILE_W (a multiple of 8), TILE_H, plus shade.h's; or TRIANGLE_IDS or COVERAGE_COUNT (see
+ * debug_output.h). */
 #include "hints.h"
+#include "masks.h"
 #include "raster_tri.h"
-#if !defined(TRIANGLE_IDS) && !defined(COVERAGE_COUNT) && !defined(METHOD_FLAT)
-#define INTERPOLATES   /* the shading blends the vertices' values (Gouraud, Phong): it needs barycentrics */
-#endif
+#include "tile.h"
 #if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
-typedef int pixel_value;
+#include "debug_output.h"
 #else
 #include "shade.h"
-typedef channel pixel_value;
-#if TILE_W % LANES != 0
-#error "TILE_W must be a multiple of LANES: a tile row is shaded LANES pixels at a time"
-#endif
 #endif
 
 /* A tile row is walked in chunks of 8 lanes: 16-wide vectors in function arguments break PyPI's PoCL 3.0. */
@@ -32,14 +25,6 @@ typedef channel pixel_value;
 typedef int8 chunk_int;
 typedef float8 chunk_float;
 #define LANE_INDEX ((chunk_int)(0, 1, 2, 3, 4, 5, 6, 7))
-
-/* Is any lane of the mask set? PoCL's any() tests lane after lane, a branch each; an OR of halves is one test. */
-int any_lane(chunk_int mask)
-{
-    int4 quarter = mask.lo | mask.hi;
-    int2 eighth = quarter.lo | quarter.hi;
-    return (eighth.x | eighth.y) < 0;
-}
 
 /* A triangle whose bounding box is below B = 7 * 2^12 grid units (112 px) each way is small: draw_small() evaluates
  * its edge functions at most 8 px left or right of the box and a pixel below it, where a vertex's offset is at most
@@ -52,16 +37,6 @@ int any_lane(chunk_int mask)
  * the scheduling's. Component-wise on rows. */
 #define NEARER(z, tri, piece, best_z, best_tri, best_piece) \
     ((z) < (best_z) || ((z) == (best_z) && ((tri) < (best_tri) || ((tri) == (best_tri) && (piece) < (best_piece)))))
-
-/* The nearest fragment so far at each pixel of the tile (depth 2 is beyond every accepted one). */
-typedef struct {
-    float z[TILE_H][TILE_W];
-    int tri[TILE_H][TILE_W];       /* COVERAGE_COUNT: the count */
-    int piece[TILE_H][TILE_W];
-#ifdef INTERPOLATES
-    float b1_sum[TILE_H][TILE_W], b2_sum[TILE_H][TILE_W], weight[TILE_H][TILE_W];   /* see shade_pixels() */
-#endif
-} tile_t;
 
 /* The farthest depth the tile's pixels hold so far: 2 while any pixel is empty, a padding pixel past the image's
  * edge included (it stays empty). */
@@ -117,7 +92,7 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
 #ifdef INTERPOLATES
     /* perspective-correct: the vertices' original-triangle barycentrics weighted by 1/w, over the weights' sum.
      * Computed for every lane and kept where it wins: skipping chunks where no lane wins mispredicts often
-     * enough to cost more (the raster stage took 9.6 ms instead of 7.9 at 64k triangles, 1080p). */
+     * enough to cost more. */
     chunk_float q0 = e0 * t->rt.inv_w.x, q1 = e1 * t->rt.inv_w.y, q2 = e2 * t->rt.inv_w.z;
     chunk_float b1_sum, b2_sum;
     /* a whole triangle's vertex barycentrics are unit vectors: its b1 and b2 sums are q1 and q2, or swapped */
@@ -140,23 +115,23 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
 
 /* A small triangle: edge values in int lanes, stepped exactly from row to row, over the chunks of its
  * bounding box's columns. Every chunk is depth-tested, covered or not: skipping those no lane of which is covered
- * mispredicted often enough to cost more (frames 5-7 % slower at 640x480). */
+ * mispredicts often enough to cost more. */
 void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
                 int col_first, int col_last)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
         long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
-        chunk_int e0 = (int)edge_value(&t->e[0], px, py) - (int)(256 * t->e[0].dy) * LANE_INDEX;
-        chunk_int e1 = (int)edge_value(&t->e[1], px, py) - (int)(256 * t->e[1].dy) * LANE_INDEX;
-        chunk_int e2 = (int)edge_value(&t->e[2], px, py) - (int)(256 * t->e[2].dy) * LANE_INDEX;
+        chunk_int e0 = (int)edge_value(&t->e[0], px, py) - (int)(SUBPIXEL * t->e[0].dy) * LANE_INDEX;
+        chunk_int e1 = (int)edge_value(&t->e[1], px, py) - (int)(SUBPIXEL * t->e[1].dy) * LANE_INDEX;
+        chunk_int e2 = (int)edge_value(&t->e[2], px, py) - (int)(SUBPIXEL * t->e[2].dy) * LANE_INDEX;
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = (e0 + (int)t->e[0].bias >= 0) & (e1 + (int)t->e[1].bias >= 0) &
                                 (e2 + (int)t->e[2].bias >= 0);
             draw_chunk(tile, row - y_first, c, t, convert_float8(e0), convert_float8(e1), convert_float8(e2),
                        covered);
-            e0 += (int)(256 * t->e[0].dx);
-            e1 += (int)(256 * t->e[1].dx);
-            e2 += (int)(256 * t->e[2].dx);
+            e0 += (int)(SUBPIXEL * t->e[0].dx);
+            e1 += (int)(SUBPIXEL * t->e[1].dx);
+            e2 += (int)(SUBPIXEL * t->e[2].dx);
         }
     }
 }
@@ -188,7 +163,7 @@ chunk_float float_of_long_chunk(long_chunk e)
 /* The edge's values at the chunk's eight pixel centres from (px, py) rightwards */
 long_chunk edge_chunk(const edge_t *e, long px, long py)
 {
-    long first = edge_value(e, px, py), step = 256 * e->dy;
+    long first = edge_value(e, px, py), step = SUBPIXEL * e->dy;
     long4 lane = (long4)(0, 1, 2, 3);
     long_chunk values = {first - step * lane, first - step * (lane + 4)};
     return values;
@@ -205,70 +180,93 @@ void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, in
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = covered_by_edge(e0, t->e[0].bias) & covered_by_edge(e1, t->e[1].bias) &
                                 covered_by_edge(e2, t->e[2].bias);
-            if (any_lane(covered))
+            if (ANY8(covered))
                 draw_chunk(tile, row - y_first, c, t, float_of_long_chunk(e0), float_of_long_chunk(e1),
                            float_of_long_chunk(e2), covered);
-            e0 = add_long_chunk(e0, 256 * t->e[0].dx);
-            e1 = add_long_chunk(e1, 256 * t->e[1].dx);
-            e2 = add_long_chunk(e2, 256 * t->e[2].dx);
+            e0 = add_long_chunk(e0, SUBPIXEL * t->e[0].dx);
+            e1 = add_long_chunk(e1, SUBPIXEL * t->e[1].dx);
+            e2 = add_long_chunk(e2, SUBPIXEL * t->e[2].dx);
         }
     }
 }
 
-__kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
-                              __global const piece_bary_t *piece_barys,
-                              __global const int *tile_offsets,   /* tile t's list is [offsets[t], offsets[t+1]) */
-                              __global const int *counters,       /* the bin stage's: counters[1 + t] is where
-                                                                   * tile t's front faces end */
-                              __global const int *tile_lists, int tile_list_capacity,
-                              int width, int height, int tiles_x, int n_tiles,
-                              __global const int4 *faces,
-                              __global const float4 *world,
-                              __global const float4 *normals,
-                              __global const float4 *vertex_colors,
-                              __global const float4 *tri_normals,
-                              __global const float4 *tri_colors,
-                              __global const material_t *materials,
-                              __global const light_t *lights, int n_lights,
-                              float4 background,
-                              __global pixel_value *image,       /* packed RGB, or the debug output */
-                              int row_pitch)                     /* the image's row length in pixels */
+/* An empty visibility buffer: nothing drawn, every depth beyond the far plane */
+ALWAYS_INLINE void clear_tile(tile_t *tile)
 {
-    int tile_index = get_global_id(0);
-    if (tile_index >= n_tiles)
-        return;
-    int x_first = tile_index % tiles_x * TILE_W, y_first = tile_index / tiles_x * TILE_H;
-    int x_last = min(x_first + TILE_W, width) - 1, y_last = min(y_first + TILE_H, height) - 1;
-
-    tile_t tile;
     for (int r = 0; r < TILE_H; ++r) {
         for (int c = 0; c < TILE_W; c += CHUNK) {
-            vstore8((chunk_float)2.0f, 0, &tile.z[r][c]);
+            vstore8((chunk_float)2.0f, 0, &tile->z[r][c]);
 #ifdef COVERAGE_COUNT
-            vstore8((chunk_int)0, 0, &tile.tri[r][c]);
+            vstore8((chunk_int)0, 0, &tile->tri[r][c]);
 #else
-            vstore8((chunk_int)-1, 0, &tile.tri[r][c]);
+            vstore8((chunk_int)-1, 0, &tile->tri[r][c]);
 #endif
-            vstore8((chunk_int)0, 0, &tile.piece[r][c]);
+            vstore8((chunk_int)0, 0, &tile->piece[r][c]);
 #ifdef INTERPOLATES
-            vstore8((chunk_float)0.0f, 0, &tile.b1_sum[r][c]);
-            vstore8((chunk_float)0.0f, 0, &tile.b2_sum[r][c]);
-            vstore8((chunk_float)1.0f, 0, &tile.weight[r][c]);   /* the background's barycentrics: 0 */
+            vstore8((chunk_float)0.0f, 0, &tile->b1_sum[r][c]);
+            vstore8((chunk_float)0.0f, 0, &tile->b2_sum[r][c]);
+            vstore8((chunk_float)1.0f, 0, &tile->weight[r][c]);   /* the background's barycentrics: 0 */
 #endif
         }
     }
+}
 
+/* Draws t (its t->rt read from `slot`) into the tile whose pixels are [x_first, x_last] x [y_first, y_last], over
+ * the rows and columns whose pixel centres its bounding box holds, by the small or the large triangles' walk. */
+ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __global const piece_bary_t *piece_barys,
+                                 int x_first, int y_first, int x_last, int y_last, int2 region_size)
+{
+#ifdef INTERPOLATES
+    if (RT_PIECE(t->rt) > 0) {
+        piece_bary_t bary = piece_barys[slot];
+        for (int v = 0; v < 3; ++v)
+            t->bary[v] = bary.vertex[v];
+    }
+#endif
+    triangle_edges(&t->rt, t->e);
+    int4 box = bounding_box(&t->rt);
+    int4 pixels = covered_pixel_range(box, region_size.x, region_size.y);
+    int row_first = max(y_first, pixels.y), row_last = min(y_last, pixels.w);
+    int col_first = max(0, pixels.x - x_first), col_last = min(x_last, pixels.z) - x_first;
+    if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
+        draw_small(tile, t, x_first, y_first, row_first, row_last, col_first, col_last);
+    else
+        draw_large(tile, t, x_first, y_first, row_first, row_last, col_first, col_last);
+}
+
+__kernel void rasterize_tiles(frame_params_t frame,
+                              __global const raster_tri_t *raster_tris,
+                              __global const piece_bary_t *piece_barys,
+                              __global const tile_bin_t *tile_bins,
+                              __global const int *tile_lists,
+                              __global const int4 *faces,
+                              __global const shading_vertex_t *vertices,
+                              __global const float4 *tri_normals,
+                              __global const float4 *lit_colors,
+                              __global const material_t *materials,
+                              __global const light_t *lights,
+                              __global channel *image)        /* packed RGB, or the debug output */
+{
+    int tile_index = get_global_id(0);
+    if (tile_index >= frame.n_tiles)
+        return;
+    int x_first = tile_index % frame.tiles_x * TILE_W, y_first = tile_index / frame.tiles_x * TILE_H;
+    int x_last = min(x_first + TILE_W, frame.region_size.x) - 1;
+    int y_last = min(y_first + TILE_H, frame.region_size.y) - 1;
+    tile_t tile;
+    clear_tile(&tile);
+
+    tile_bin_t bin = tile_bins[tile_index];
     /* past the capacity the lists were not written: the host draws such a frame again */
-    int list_end = min(tile_offsets[tile_index + 1], tile_list_capacity);
+    int list_end = bin.start + min(bin.count, frame.tile_list_capacity - bin.start);
     /* The list holds the tile's front faces first. Drawn first, they hide what lies behind them wherever a closed
      * mesh is seen from outside, so the rest (its back faces, and clipped pieces) is then tested against the
      * farthest depth they left, a triangle at a time: half the triangles of a closed mesh drawn with cull "none"
      * are skipped, whole. */
-    int front_end = counters[1 + tile_index];
     float farthest = 2.0f;   /* hides nothing but triangles beyond the far plane, which cover nothing */
-    /* each record is read one triangle ahead, so that its cache miss overlaps the drawing of the one before
-     * (frames 4-6 % faster); an empty list reads slot 0, which always exists, and uses nothing of it */
-    int k = tile_offsets[tile_index];
+    /* each record is read one triangle ahead, so that its cache miss overlaps the drawing of the one before; an
+     * empty list reads slot 0, which always exists, and uses nothing of it */
+    int k = bin.start;
     int next_slot = k < list_end ? tile_lists[k] : 0;
     raster_tri_t next = raster_tris[next_slot];
     for (; k < list_end; ++k) {
@@ -277,46 +275,13 @@ __kernel void rasterize_tiles(__global const raster_tri_t *raster_tris,
         t.rt = next;
         next_slot = tile_lists[min(k + 1, list_end - 1)];
         next = raster_tris[next_slot];
-        if (k == front_end)
+        if (k == bin.front)
             farthest = farthest_depth(&tile);
-        if (hidden_behind(&t.rt, farthest))
-            continue;
-#ifdef INTERPOLATES
-        if (RT_PIECE(t.rt) > 0) {
-            piece_bary_t bary = piece_barys[slot];
-            for (int v = 0; v < 3; ++v)
-                t.bary[v] = bary.vertex[v];
-        }
-#endif
-        triangle_edges(&t.rt, t.e);
-        int4 box = bounding_box(&t.rt);
-        /* the tile's rows and columns whose pixel centres the bounding box holds */
-        int4 pixels = covered_pixel_range(box, width, height);
-        int row_first = max(y_first, pixels.y), row_last = min(y_last, pixels.w);
-        int col_first = max(0, pixels.x - x_first), col_last = min(x_last, pixels.z) - x_first;
-        if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
-            draw_small(&tile, &t, x_first, y_first, row_first, row_last, col_first, col_last);
-        else
-            draw_large(&tile, &t, x_first, y_first, row_first, row_last, col_first, col_last);
+        if (!hidden_behind(&t.rt, farthest))
+            draw_triangle(&tile, &t, slot, piece_barys, x_first, y_first, x_last, y_last, frame.region_size);
     }
 
-#if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
-    for (int row = y_first; row <= y_last; ++row)
-        for (int c = 0; c <= x_last - x_first; ++c)
-            image[row * row_pitch + x_first + c] = tile.tri[row - y_first][c];
-#else
-    shading_inputs_t in = {faces, world, normals, vertex_colors, tri_normals, tri_colors, materials, lights,
-                           n_lights, background};
-    for (int row = y_first; row <= y_last; ++row) {
-        int r = row - y_first;
-        /* whole runs of LANES pixels: past the image's right edge they fall in the row's padding */
-        for (int c = 0; c <= x_last - x_first; c += LANES)
-#ifdef INTERPOLATES
-            shade_pixels(&tile.tri[r][c], &tile.b1_sum[r][c], &tile.b2_sum[r][c], &tile.weight[r][c], &in, image,
-                         row * row_pitch + x_first + c);
-#else
-            shade_pixels(&tile.tri[r][c], &in, image, row * row_pitch + x_first + c);
-#endif
-    }
-#endif
+    shading_inputs_t in = {faces, vertices, tri_normals, lit_colors, materials, lights, frame.n_lights,
+                           frame.row_pitch, frame.background};
+    write_tile(&tile, x_first, y_first, x_last, y_last, &in, image);
 }

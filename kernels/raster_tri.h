@@ -1,24 +1,24 @@
-/* Edge functions of a raster_tri_t, exact in 64-bit integers on the 1/256-pixel grid.
+/* Edge functions of a raster_tri_t, exact in 64-bit integers on the screen grid (types.h).
  * E_k is the edge opposite vertex k; E_k(vertex k) = 2 * area > 0 and E_0 + E_1 + E_2 = 2 * area everywhere. */
 #ifndef CLSHADE_RASTER_TRI_H
 #define CLSHADE_RASTER_TRI_H
 
 #include "types.h"
 
-/* Pixel (i, j) samples its centre, (256 i + 128, 256 j + 128) on the grid. */
-#define PIXEL_CENTER(i) (256L * (i) + 128L)
+/* Pixel (i, j) samples its centre, (SUBPIXEL i + HALF_PIXEL, SUBPIXEL j + HALF_PIXEL) on the grid. */
+#define PIXEL_CENTER(i) ((long)SUBPIXEL * (i) + HALF_PIXEL)
 
 /* The first pixel index whose centre is at or right of lo (at least 0), and the last whose centre is at or left of
  * hi (at most size - 1), in grid units. Written without shifting negative numbers, whose right shift C leaves
  * implementation-defined. */
 int first_center(int lo)
 {
-    return (max(lo, 0) + 127) >> 8;
+    return (max(lo, 0) + HALF_PIXEL - 1) >> SUBPIXEL_BITS;
 }
 
 int last_center(int hi, int size)
 {
-    return hi < 128 ? -1 : min(size - 1, (hi - 128) >> 8);
+    return hi < HALF_PIXEL ? -1 : min(size - 1, (hi - HALF_PIXEL) >> SUBPIXEL_BITS);
 }
 
 /* The screen triangle's bounding box on the grid: (x min, y min, x max, y max) */
@@ -28,7 +28,7 @@ int4 bounding_box(const raster_tri_t *rt)
                   max(max(rt->x.x, rt->x.y), rt->x.z), max(max(rt->y.x, rt->y.y), rt->y.z));
 }
 
-/* The pixels of a width x height region whose centres the bounding box holds (centre 256 i + 128 within
+/* The pixels of a width x height region whose centres the bounding box holds (centre PIXEL_CENTER(i) within
  * [min, max]): (first column, first row, last column, last row), empty when a first is past its last, and then
  * the triangle covers no pixel of the region. */
 int4 covered_pixel_range(int4 box, int width, int height)

@@ -8,31 +8,37 @@
 #include "clip.h"
 #include "bin.h"
 
-#define SUBPIXEL 256.0f   /* the contract allows snapping to a grid no coarser than 1/256 pixel */
-
-/* Where clip space lands: the image's size, the top-left pixel of the drawn region (the image, or a crop of it:
- * the same grid shifted by whole pixels, so a crop's pixels are the full image's bits), and the guard band's
- * half-widths in NDC. */
+/* Where clip space lands, and where setup puts the frame's screen triangles. The frame_params_t fields setup
+ * reads are copied here by value: read through a pointer to the kernel's argument, they made setup slower
+ * (docs/performance.md). */
 typedef struct {
-    int image_width, image_height;
-    int2 origin;
-    float guard_x, guard_y;
-} viewport_t;
+    int image_width, image_height;        /* px: the whole image */
+    int2 origin;                          /* px: the drawn region's first pixel in the image */
+    float guard_x, guard_y;               /* the guard band's half-widths in NDC */
+    int width, height, tiles_x;           /* px: the drawn region; its tiles per row */
+    int n_tris, overflow_capacity;
+    __global raster_tri_t *raster_tris;   /* slots [0, n_tris): the triangles' own, then the overflow's */
+    __global int *slot_words;             /* per slot, for the bin stage: see SLOT_EMPTY in bin.h */
+    __global piece_bary_t *piece_barys;   /* a clipped piece's, at its slot */
+    __global frame_counts_t *counts;
+    __global int *tile_counts;            /* screen triangles per tile */
+} screen_tris_t;
 
-/* A vertex on the 1/256-pixel grid of the drawn region; inside the guard band |x|, |y| < 2^29. */
+/* A vertex on the screen grid of the drawn region; inside the guard band |x|, |y| < 2^29. */
 typedef struct {
     int x, y;
     float z, inv_w;
 } screen_vertex_t;
 
-screen_vertex_t to_screen(float4 c, const viewport_t *view)
+/* A crop's grid is the image's shifted by whole pixels, so that its pixels are the full image's bits. */
+screen_vertex_t to_screen(float4 c, const screen_tris_t *view)
 {
     screen_vertex_t s;
     s.inv_w = 1.0f / c.w;
     float xs = (c.x * s.inv_w + 1.0f) * (0.5f * view->image_width);
     float ys = (1.0f - c.y * s.inv_w) * (0.5f * view->image_height);   /* NDC y = +1 is the top row */
-    s.x = round_to_int(xs * SUBPIXEL) - 256 * view->origin.x;
-    s.y = round_to_int(ys * SUBPIXEL) - 256 * view->origin.y;
+    s.x = round_to_int(xs * (float)SUBPIXEL) - SUBPIXEL * view->origin.x;
+    s.y = round_to_int(ys * (float)SUBPIXEL) - SUBPIXEL * view->origin.y;
     s.z = 0.5f * (c.z * s.inv_w + 1.0f);
     return s;
 }
@@ -57,16 +63,6 @@ raster_tri_t make_raster_tri(screen_vertex_t a, screen_vertex_t b, screen_vertex
     return rt;
 }
 
-/* The frame's screen triangles, and where setup puts them */
-typedef struct {
-    int n_tris;                           /* slots [0, n_tris): the triangles' own */
-    __global raster_tri_t *raster_tris;   /* then the overflow, for clipped fans' further pieces */
-    __global int *slot_words;             /* per slot, for the bin stage: see SLOT_EMPTY in bin.h */
-    __global volatile int *overflow_count;
-    int overflow_capacity;
-    int width, height, tiles_x;           /* the drawn region and its tiles */
-    __global volatile int *tile_counters; /* triangles per tile */
-} screen_tris_t;
 
 /* Stores rt and its slot word at `slot`, or in the overflow area when slot < 0, and counts it in the tiles it
  * may cover. Returns the slot used, or -1 where there is nothing to draw: no pixel centre of the region in its
@@ -78,17 +74,17 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
     if (pixels.x > pixels.z || pixels.y > pixels.w)
         return -1;
     if (slot < 0) {
-        int extra = atomic_inc(out->overflow_count);
+        int extra = atomic_inc(&out->counts->overflow_pieces);
         if (extra >= out->overflow_capacity)
             return -1;
         slot = out->n_tris + extra;
     }
     int word = slot_word(rt, pixels, out->tiles_x);
-    bins_t counts = {out->tile_counters, 0, 0, 0};
+    bins_t counting = {out->tile_counts, 0, 0, 0};
     if (word == SLOT_MANY_TILES)
-        bin_in_tiles(rt, pixels, slot, out->tiles_x, &counts);
+        bin_in_tiles(rt, pixels, slot, out->tiles_x, &counting);
     else
-        bin_in_block(word, slot, out->tiles_x, &counts);
+        bin_in_block(word, slot, out->tiles_x, &counting);
     out->raster_tris[slot] = *rt;
     out->slot_words[slot] = word;
     return slot;
@@ -102,9 +98,9 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
 
 /* Triangle t, inside every clipping plane: one screen triangle, its vertices in registers. Returns whether it is
  * drawn. */
-ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out)
+ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const screen_tris_t *out)
 {
-    screen_vertex_t v0 = to_screen(c[0], view), v1 = to_screen(c[1], view), v2 = to_screen(c[2], view);
+    screen_vertex_t v0 = to_screen(c[0], out), v1 = to_screen(c[1], out), v2 = to_screen(c[2], out);
     /* in y-down coordinates a counter-clockwise (front) face has negative area */
     long area = area2(v0, v1, v2);
     if (area == 0 || CULLED(area))
@@ -116,16 +112,15 @@ ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const viewport_t *view,
 
 /* Triangle t, crossing a clipping plane: its clipped polygon's fan. The first piece takes the triangle's slot, the
  * rest go to the overflow area, each with its vertices' barycentrics. Returns whether any piece is drawn. */
-int set_up_clipped(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out,
-                   __global piece_bary_t *piece_barys)
+int set_up_clipped(const float4 c[3], int t, const screen_tris_t *out)
 {
     clip_polygon_t poly;
-    clip_triangle(c, view->guard_x, view->guard_y, &poly);
+    clip_triangle(c, out->guard_x, out->guard_y, &poly);
     if (poly.count < 3)
         return 0;
     screen_vertex_t screen[CLIP_MAX_VERTICES];
     for (int k = 0; k < poly.count; ++k)
-        screen[k] = to_screen(poly.pos[k], view);
+        screen[k] = to_screen(poly.pos[k], out);
     /* facing is the whole polygon's */
     long area = 0;
     for (int k = 1; k + 1 < poly.count; ++k)
@@ -145,43 +140,38 @@ int set_up_clipped(const float4 c[3], int t, const viewport_t *view, const scree
         int used = put_screen_tri(&rt, slot, out);
         if (used < 0)
             continue;
-        piece_barys[used].vertex[0] = poly.bary[0];
-        piece_barys[used].vertex[1] = poly.bary[a];
-        piece_barys[used].vertex[2] = poly.bary[b];
+        out->piece_barys[used].vertex[0] = poly.bary[0];
+        out->piece_barys[used].vertex[1] = poly.bary[a];
+        out->piece_barys[used].vertex[2] = poly.bary[b];
         slot = -1;
     }
     return slot < 0;
 }
 
 /* Triangle t's screen triangles (c: its vertices in clip space); returns whether any is drawn. */
-ALWAYS_INLINE int set_up_screen_tris(const float4 c[3], int t, const viewport_t *view, const screen_tris_t *out,
-                                     __global piece_bary_t *piece_barys)
+ALWAYS_INLINE int set_up_screen_tris(const float4 c[3], int t, const screen_tris_t *out)
 {
     if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
         return 0;           /* wholly beyond the far plane */
-    return triangle_inside_all(c, view->guard_x, view->guard_y) ? set_up_whole(c, t, view, out)
-                                                                 : set_up_clipped(c, t, view, out, piece_barys);
+    return triangle_inside_all(c, out->guard_x, out->guard_y) ? set_up_whole(c, t, out)
+                                                                             : set_up_clipped(c, t, out);
 }
 
-__kernel void setup_triangles(int n_tris,
+__kernel void setup_triangles(frame_params_t frame,
                               __global const int4 *faces,            /* vertex indices, .w = mesh index */
                               __global const float4 *clip,
                               __global const float4 *face_normals,   /* object space, unit or zero */
                               __global const mesh_xform_t *xforms,
-                              int image_width, int image_height, int2 origin,
-                              int width, int height, int tiles_x,    /* the drawn region and its tiles */
-                              float guard_x, float guard_y,
                               __global raster_tri_t *raster_tris,    /* n_tris slots, then the overflow */
                               __global int *slot_words,              /* the same slots' (bin.h) */
                               __global piece_bary_t *piece_barys,    /* a clipped piece's, at its slot */
-                              int overflow_capacity,
-                              __global volatile int *counters,       /* zeroed: the overflow area's pieces,
-                                                                      * then triangles per tile */
-                              __global float4 *tri_normal_out)       /* unit world face normal; .w: 1 where
-                                                                      * some of the triangle is drawn, else 0 */
+                              __global frame_counts_t *counts,       /* zeroed */
+                              __global int *tile_counts,             /* zeroed */
+                              __global float4 *tri_normals)          /* out: unit world face normal; .w: 1
+                                                                      * where some of the triangle is drawn */
 {
     int t = get_global_id(0);
-    if (t >= n_tris)
+    if (t >= frame.n_tris)
         return;
     int4 f = faces[t];
     __global const mesh_xform_t *xf = &xforms[f.w];
@@ -192,14 +182,15 @@ __kernel void setup_triangles(int n_tris,
     if (n_len > 0.0f) {     /* else zero area in space: it covers no pixel */
         n /= n_len;
         float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
-        viewport_t view = {image_width, image_height, origin, guard_x, guard_y};
-        screen_tris_t out = {n_tris, raster_tris, slot_words, counters, overflow_capacity, width, height, tiles_x,
-                             counters + 1};
-        drawn = set_up_screen_tris(c, t, &view, &out, piece_barys);
+        screen_tris_t out = {frame.image_size.x, frame.image_size.y, frame.origin, frame.guard_ndc.x,
+                             frame.guard_ndc.y, frame.region_size.x, frame.region_size.y, frame.tiles_x,
+                             frame.n_tris, frame.overflow_capacity, raster_tris, slot_words, piece_barys, counts,
+                             tile_counts};
+        drawn = set_up_screen_tris(c, t, &out);
     } else {
         n = (float3)0.0f;
     }
     if (!drawn)
         slot_words[t] = SLOT_EMPTY;
-    tri_normal_out[t] = (float4)(n, drawn ? 1.0f : 0.0f);
+    tri_normals[t] = (float4)(n, drawn ? 1.0f : 0.0f);
 }

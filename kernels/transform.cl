@@ -10,31 +10,29 @@ float4 row_transform(const __global float4 *rows, float4 p)
     return (float4)(dot(rows[0], p), dot(rows[1], p), dot(rows[2], p), 0.0f);
 }
 
-__kernel void transform_vertices(int n_vertices,
-                                 __global const float4 *positions,   /* recentred object space, w = 1 */
-                                 __global const float4 *normals,     /* object space, unit or zero */
+__kernel void transform_vertices(frame_params_t frame,
+                                 __global const float4 *object_positions,   /* recentred, w = 1 */
+                                 __global const float4 *object_normals,     /* unit or zero */
                                  __global const int *vertex_mesh,
                                  __global const mesh_xform_t *xforms,
-                                 __global float4 *clip_out,
-                                 __global float4 *world_out,         /* eye-relative world position */
-                                 __global float4 *normal_out)        /* unit world normal; w = 0: none */
+                                 __global float4 *clip,
+                                 __global shading_vertex_t *vertices)
 {
     int i = get_global_id(0);
-    if (i >= n_vertices)
+    if (i >= frame.n_vertices)
         return;
-    int mesh = vertex_mesh[i];
-    __global const mesh_xform_t *xf = &xforms[mesh];
-    float4 p = positions[i];
+    __global const mesh_xform_t *xf = &xforms[vertex_mesh[i]];
+    float4 p = object_positions[i];
 
-    float4 clip = row_transform(xf->mvp, p);
-    clip.w = dot(xf->mvp[3], p);
-    clip_out[i] = clip;
-    float4 world = row_transform(xf->model, p);
-    world_out[i] = world;
-
-    float4 n = row_transform(xf->normal, (float4)(normals[i].xyz, 0.0f));
+    float4 clip_position = row_transform(xf->mvp, p);
+    clip_position.w = dot(xf->mvp[3], p);
+    clip[i] = clip_position;
+    shading_vertex_t vertex;
+    vertex.position = row_transform(xf->model, p);
+    float4 n = row_transform(xf->normal, (float4)(object_normals[i].xyz, 0.0f));
     float n_len = LENGTH(n.xyz);
     /* a vertex normal with no direction is marked (w = 0): later stages use the face normal of the
      * triangle being drawn, which this per-vertex stage cannot know */
-    normal_out[i] = n_len > 0.0f ? (float4)(n.xyz / n_len, 1.0f) : (float4)(0.0f);
+    vertex.normal = n_len > 0.0f ? (float4)(n.xyz / n_len, 1.0f) : (float4)(0.0f);
+    vertices[i] = vertex;
 }

@@ -65,7 +65,7 @@ CASES = [
 
 
 @pytest.mark.parametrize("change, files, message", [case[1:] for case in CASES], ids=[case[0] for case in CASES])
-def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path, capsys, change, files, message):
+def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path, cli_error, change, files, message):
     (tmp_path / "tri.obj").write_text(TRIANGLE)
     for name, text in files.items():
         if name.endswith("/"):
@@ -74,11 +74,8 @@ def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path, capsys, change, file
             (tmp_path / name).write_text(text)
     scene = tmp_path / "scene.toml"
     scene.write_text(change(GOOD))
-    code = main(["render", str(scene), "-o", str(tmp_path / "out.png")])
-    err = capsys.readouterr().err
-    assert code == 2
-    lines = [line for line in err.splitlines() if not line.startswith("warning:")]
-    assert len(lines) == 1 and lines[0].startswith(message), err
+    line = cli_error("render", scene, "-o", tmp_path / "out.png")
+    assert line.startswith(message), line
     assert not (tmp_path / "out.png").exists()
 
 

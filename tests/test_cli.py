@@ -1,7 +1,5 @@
 """The command line: render, compare, info, and one-line errors with exit code 2."""
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -32,14 +30,7 @@ def scene_file(tmp_path):
     return path
 
 
-def run_cli(*args):
-    """Runs `python -m clshade` as a user would: (exit code, stdout, stderr)."""
-    done = subprocess.run([sys.executable, "-m", "clshade", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
-    return done.returncode, done.stdout, done.stderr
-
-
-def test_render_without_a_scene_draws_the_built_in_one(tmp_path):
+def test_render_without_a_scene_draws_the_built_in_one(tmp_path, run_cli):
     code, _, err = run_cli("render", "-o", tmp_path / "out.png", "--size", "64x48")
     assert code == 0, err
     image = np.asarray(Image.open(tmp_path / "out.png"))
@@ -133,17 +124,11 @@ def test_info_lists_devices_and_the_chosen_one(capsys):
     (["info", "--device", "no-such-device"], "no-such-device"),
     (["frobnicate"], "invalid choice"),
 ])
-def test_mistakes_get_one_line_and_exit_code_2(tmp_path, args, message):
-    code, out, err = run_cli(*args)
-    assert code == 2
-    assert message in err
-    assert len(err.strip().splitlines()) == 1, err
-    assert "Traceback" not in err
+def test_mistakes_get_one_line_and_exit_code_2(tmp_path, cli_error, args, message):
+    assert message in cli_error(*args, as_user=True)
 
 
-def test_bad_scene_file_names_file_and_key(tmp_path):
+def test_bad_scene_file_names_file_and_key(tmp_path, cli_error):
     path = tmp_path / "scene.toml"
     path.write_text(SCENE.replace("width = 24", "width = 24.5"))
-    code, _, err = run_cli("render", path, "-o", tmp_path / "x.png")
-    assert code == 2
-    assert err.startswith("scene.toml: output.width")
+    assert cli_error("render", path, "-o", tmp_path / "x.png", as_user=True).startswith("scene.toml: output.width")

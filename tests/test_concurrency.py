@@ -5,8 +5,8 @@ Two Renderers of different scenes draw at once in two threads, with separate Com
 shared programs and sets their arguments itself, so what the threads share is the queue, which OpenCL makes safe
 to enqueue to from several threads, and ComputeDevice's program cache). Every frame a thread draws must be the
 bits its Renderer drew alone, before the threads started, for the same camera and output. Where two renderers
-set the arguments of one shared kernel object instead (tried by patching Renderer._launch), the process
-crashed in the shared case (malloc_consolidate(): invalid chunk size).
+set the arguments of one shared kernel object instead, the process crashes in the shared case
+(malloc_consolidate(): invalid chunk size).
 
 ComputeDevice.program()'s cache takes a lock, so a thread's hit cannot race another's eviction; these renderers
 build far fewer than PROGRAM_CACHE_SIZE (64) programs, and a race of that kind would be too rare to test.
@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from clshade import Renderer
-from clshade.device import PROGRAM_CACHE_SIZE, ComputeDevice
+from clshade.constants import PLAN_CACHE_SIZE, PROGRAM_CACHE_SIZE, VARIANT_CACHE_SIZE
+from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.procedural import torus, uv_sphere
 from clshade.reference import render_reference_frame
@@ -156,7 +157,7 @@ def _lights(step: int) -> list[Light]:
 def _state(renderer: Renderer) -> dict[str, int]:
     gc.collect()
     return {"context references": renderer.device.context.reference_count, "plans": len(renderer._plans),
-            "kernels": len(renderer._kernels), "variants": len(renderer._variants),
+            "variants": len(renderer._variants),
             "device programs": len(renderer.device._programs), "builds": renderer.device.builds}
 
 
@@ -178,7 +179,8 @@ def test_hundreds_of_updates_keep_buffers_caches_and_memory_bounded(device):
     for number in range(60):
         step(number)
     warm, rss = _state(renderer), _rss_kib()
-    assert max(warm["plans"], warm["kernels"], warm["variants"], warm["device programs"]) <= PROGRAM_CACHE_SIZE
+    assert warm["plans"] <= PLAN_CACHE_SIZE and warm["variants"] <= VARIANT_CACHE_SIZE
+    assert warm["device programs"] <= PROGRAM_CACHE_SIZE
     for number in range(60, 240):
         step(number)
         if number % 60 == 59:

@@ -101,13 +101,13 @@ def _child(out_dir: str) -> None:
     runtime reports into out_dir. Each frame is another draw of the scheduling."""
     out = Path(out_dir)
     renderer = Renderer(tie_scene())   # the device from CLSHADE_DEVICE
-    start = (renderer._overflow_capacity, renderer._tile_list_capacity)
+    start = (renderer.buffers.overflow_capacity, renderer.buffers.tile_list_capacity)
     frames = [_frames(renderer) for _ in range(REPEATS)]
     for name in frames[0]:
         np.save(out / f"{name}.npy", np.stack([frame[name] for frame in frames]))
     info = {"device": renderer.device.info.index, "compute_units": renderer.device.info.device.max_compute_units,
             "os_threads": len(os.listdir("/proc/self/task")), "start": start,
-            "grown": (renderer._overflow_capacity, renderer._tile_list_capacity)}
+            "grown": (renderer.buffers.overflow_capacity, renderer.buffers.tile_list_capacity)}
     (out / "info.json").write_text(json.dumps(info))
 
 

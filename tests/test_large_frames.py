@@ -27,8 +27,8 @@ from clshade.meshes import make_mesh
 from clshade.procedural import bumpy_plane, grid_faces, torus, uv_sphere
 from clshade.reference import render_reference_frame
 from clshade.scene import Material, Mesh
-from clshade.scenefile import MAX_PIXELS, MAX_SIDE
-from clshade.variant import TILE_H, TILE_W
+from clshade.scene import MAX_PIXELS, MAX_SIDE
+from clshade.constants import TILE_H, TILE_W
 from tests.matching import MAX_ABS, MAX_TIE_FRACTION, assert_matches_reference, match_frames
 from tests.scenes import THREE_LIGHTS, scene_of
 

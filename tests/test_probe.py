@@ -9,7 +9,8 @@ import pytest
 
 from clshade import device as device_module
 from clshade import probe as probe_module
-from clshade.device import default_device, list_devices
+from clshade.device import list_devices
+from clshade.device_choice import default_device
 from clshade.probe import Probe, probe, probe_key
 
 

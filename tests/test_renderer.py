@@ -17,7 +17,7 @@ def test_update_moves_the_camera_and_changes_lights_without_rebuilding(device):
     scene = torus_scene(64)
     renderer = Renderer(scene, device=device)
     renderer.render()
-    builds, positions = renderer.device.builds, renderer._positions
+    builds, positions = renderer.device.builds, renderer.buffers.named["object_positions"]
     camera = Camera(eye=(2.0, 1.0, 2.0), target=(0.0, 0.2, 0.0), fov_y=40.0)
     # the same kinds of light as before, moved and recoloured: the specialized kernels still fit
     lights = [dataclasses.replace(light, color=(0.5, 0.6, 0.7), diffuse=(0.9, 0.9, 0.9), specular=(0.5, 0.5, 0.5))
@@ -25,7 +25,7 @@ def test_update_moves_the_camera_and_changes_lights_without_rebuilding(device):
     lights[1] = dataclasses.replace(lights[1], position=(-1.0, 3.0, 1.0))
     renderer.update(camera=camera, lights=lights)
     moved = renderer.render()
-    assert renderer.device.builds == builds and renderer._positions is positions
+    assert renderer.device.builds == builds and renderer.buffers.named["object_positions"] is positions
     fresh = Renderer(dataclasses.replace(scene, camera=camera, lights=tuple(lights)), device=device).render()
     np.testing.assert_array_equal(moved, fresh)
 
@@ -138,8 +138,8 @@ def test_frames_that_outgrow_the_clipped_and_binned_buffers_are_drawn_again_larg
     walls = make_mesh("walls", big_positions, np.arange(600).reshape(200, 3), material=Material(kd=(0.3, 0.4, 0.9)))
     scene = scene_of([walls, floor], THREE_LIGHTS, width=256, height=192)
     renderer = Renderer(scene, device=device)
-    start = (renderer._overflow_capacity, renderer._tile_list_capacity)
+    start = (renderer.buffers.overflow_capacity, renderer.buffers.tile_list_capacity)
     first = renderer.render()
-    assert renderer._overflow_capacity > start[0] and renderer._tile_list_capacity > start[1]
+    assert renderer.buffers.overflow_capacity > start[0] and renderer.buffers.tile_list_capacity > start[1]
     np.testing.assert_array_equal(first, renderer.render())
     assert_matches_reference(renderer)

@@ -6,9 +6,8 @@ import pytest
 
 import clshade.variant
 from clshade import DeviceError, Renderer
-from clshade.device import PROGRAM_CACHE_SIZE
+from clshade.constants import MAX_SPECIALIZED_LIGHTS, PROGRAM_CACHE_SIZE
 from clshade.scene import Material
-from clshade.variant import MAX_SPECIALIZED_LIGHTS
 from tests.matching import assert_matches_reference
 from tests.scenes import THREE_LIGHTS, torus_scene
 

@@ -7,14 +7,14 @@ from typing import Iterator, Optional
 
 import numpy as np
 
+# the contract's grid and guard band, shared with the kernels: clipped to GUARD_PX, snapped coordinates stay
+# below 2^29 grid units, so the edge functions stay below 2^60 in int64
+from clshade.constants import GUARD_PX, SUBPIXEL
 from clshade.scene import Scene
 from clshade.scenefile import validate_crop
 
 from clshade.reference.geometry import _prepare, _Triangles
 
-SUBPIXEL = 256            # vertex positions snap to a 1/256-pixel grid (the spec's coarsest allowed)
-GUARD_PX = 2.0 ** 20      # guard band: clip polygons to within 2^20 px of the image centre; snapped
-                          # coordinates then stay below 2^29, so edge functions stay below 2^60 in int64
 CHUNK_PIXELS = 1 << 20    # rasterize big bounding boxes in row chunks of about this many pixels
 
 

@@ -1,0 +1,103 @@
+"""The stages of a frame, each declared once, and the plan that enqueues them.
+
+transform (vertices) -> [light: Gouraud's vertices] -> setup (triangles: cull, clip, snap, count per tile) ->
+[light: flat's triangles] -> scan and bin (tile lists) -> raster (each tile's visibility buffer) and shade (its
+pixels) -> readback, by the Renderer. docs/architecture.md draws it.
+
+A kernel's arguments are set by the names its source declares, from the frame's buffers (clshade.buffers) and
+`frame`, its frame_params_t: the kernel's signature is the one list of them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping, NamedTuple, Optional
+
+import numpy as np
+import pyopencl as cl
+
+from clshade.constants import GROUP, RASTER_GROUP
+from clshade.device import ComputeDevice, kernel_arguments
+from clshade.errors import DeviceError
+from clshade.variant import Variant
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One kernel launch of a frame."""
+
+    timing: str                                        # its name in Renderer.stage_times_ms()
+    source: str                                        # kernels/ file
+    kernel: str
+    options: Callable[[Variant, Optional[str]], list[str]]   # build options, from the variant and debug output
+    work_items: Callable[[np.ndarray, Variant], int]   # from the frame_params_t
+    group: int = GROUP
+
+
+def _per_lane_group(n: int, variant: Variant) -> int:
+    return -(-n // variant.shade_lanes)
+
+
+TRANSFORM = Stage("transform", "transform.cl", "transform_vertices", lambda v, _: v.transform_options(),
+                  lambda p, v: int(p["n_vertices"]))
+LIGHT_VERTICES = Stage("light", "light.cl", "light_vertices", lambda v, _: v.light_options(),
+                       lambda p, v: _per_lane_group(int(p["n_vertices"]), v))
+SETUP = Stage("setup", "setup.cl", "setup_triangles", lambda v, _: v.setup_options(), lambda p, v: int(p["n_tris"]))
+LIGHT_TRIANGLES = Stage("light", "light.cl", "light_triangles", lambda v, _: v.light_options(),
+                        lambda p, v: _per_lane_group(int(p["n_tris"]), v))
+SCAN = Stage("bin", "bin.cl", "scan_tile_counts", lambda v, _: v.bin_options(), lambda p, v: 1, group=1)
+BIN = Stage("bin", "bin.cl", "bin_triangles", lambda v, _: v.bin_options(),
+            lambda p, v: int(p["n_tris"]) + int(p["overflow_capacity"]))
+RASTER = Stage("raster+shade", "raster.cl", "rasterize_tiles", lambda v, debug: v.raster_options(debug),
+               lambda p, v: int(p["n_tiles"]), RASTER_GROUP)
+ZEROED_BEFORE_SETUP = ("counts", "tile_counts")   # what setup counts into
+
+
+def stages_of(variant: Variant) -> list[Stage]:
+    """The launches of a frame drawn with `variant`, in order."""
+    return [TRANSFORM, *([LIGHT_VERTICES] if variant.method == "gouraud" else []), SETUP,
+            *([LIGHT_TRIANGLES] if variant.method == "flat" else []), SCAN, BIN, RASTER]
+
+
+# one command of a frame: its stage's timing name (None: not timed) and what enqueues it
+Step = tuple[Optional[str], Callable[[cl.CommandQueue], cl.Event]]
+
+
+class Plan(NamedTuple):
+    """A frame's commands up to the readback, their kernels' arguments set once, and the image they draw."""
+    steps: list[Step]
+    image: cl.Buffer
+    row_pitch: int
+    generation: int   # the buffers' generation it was made with
+
+
+def _bound_kernel(device: ComputeDevice, stage: Stage, options: list[str], values: Mapping[str, object]) -> cl.Kernel:
+    kernel = cl.Kernel(device.program(stage.source, options), stage.kernel)
+    for index, name in enumerate(kernel_arguments(stage.source, stage.kernel)):
+        if name not in values:
+            raise DeviceError(f"{stage.source}: {stage.kernel} takes an argument {name!r}, which the host does "
+                              f"not have (clshade.buffers names them)")
+        kernel.set_arg(index, values[name])
+    return kernel
+
+
+def _launch(kernel: cl.Kernel, work_items: int, group: int) -> Callable[[cl.CommandQueue], cl.Event]:
+    padded = max(group, -(-work_items // group) * group)
+    return lambda queue: cl.enqueue_nd_range_kernel(queue, kernel, (padded,), (group,))
+
+
+def _fill(buffer: cl.Buffer) -> Callable[[cl.CommandQueue], cl.Event]:
+    return lambda queue: cl.enqueue_fill_buffer(queue, buffer, np.int32(0), 0, buffer.size)
+
+
+def make_plan(device: ComputeDevice, variant: Variant, debug_output: Optional[str], frame: np.ndarray,
+              buffers: Mapping[str, cl.Buffer], image: cl.Buffer, generation: int) -> Plan:
+    """The plan of a frame drawn with `variant` into `image` (a colour image, or debug_output's int image), with
+    `frame` its frame_params_t."""
+    values = {**buffers, "frame": frame, "image": image}
+    steps: list[Step] = []
+    for stage in stages_of(variant):
+        if stage is SETUP:
+            steps += [(None, _fill(buffers[name])) for name in ZEROED_BEFORE_SETUP]
+        kernel = _bound_kernel(device, stage, stage.options(variant, debug_output), values)
+        steps.append((stage.timing, _launch(kernel, stage.work_items(frame, variant), stage.group)))
+    return Plan(steps, image, int(frame["row_pitch"]), generation)
