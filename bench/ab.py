@@ -100,9 +100,14 @@ def device_index(package: ModuleType, name: Optional[str]) -> int:
     """The device --device or CLSHADE_DEVICE names, else the default rule's fallback (the newest PoCL's CPU
     device): choose_device() would probe several devices in a child running the working tree's package."""
     device = importlib.import_module(f"{package.__name__}.device")
-    name = name or os.environ.get(device.DEVICE_ENV)
+    # the device rule lives in device_choice from the seam's revision on, in device before it
+    try:
+        rule = importlib.import_module(f"{package.__name__}.device_choice")
+    except ModuleNotFoundError:
+        rule = device
+    name = name or os.environ.get(rule.DEVICE_ENV)
     if name:
-        return device.choose_device(name).index
+        return rule.choose_device(name).index
     found = [info for info in device.list_devices() if not info.is_simulator]
     if not found:
         raise SystemExit("ab: no OpenCL device found")

@@ -154,8 +154,7 @@ class Renderer:
         if plan is None or plan.generation != self.buffers.generation:
             if len(self._plans) >= PLAN_CACHE_SIZE:
                 self._plans.clear()
-            dtype = np.dtype(np.int32 if debug_output else np.uint8 if variant.output == "uint8" else np.float32)
-            image, pitch = self.buffers.image(dtype)
+            image, pitch = self.buffers.image(_image_dtype(variant, debug_output))
             plan = make_plan(self.device, variant, debug_output, self._frame_params(pitch), self.buffers.named,
                              image, self.buffers.generation)
             self._plans[key] = plan
@@ -165,7 +164,7 @@ class Renderer:
         """Enqueues a frame's stages and the readback of its image without waiting on the device in between:
         the clipped-triangle overflow and the tile lists are sized by their last frame's need, and the frame's
         counts come back with the image. A frame that outgrew either is drawn again, larger."""
-        dtype = np.int32 if debug_output else np.uint8 if variant.output == "uint8" else np.float32
+        dtype = _image_dtype(variant, debug_output)
         with _device_errors(self):
             while True:
                 plan = self._plan(variant, debug_output)
@@ -197,6 +196,11 @@ class Renderer:
         if self.device.profile:
             self._timeline.append(("readback", copy))
         return result
+
+
+def _image_dtype(variant: Variant, debug_output: Optional[str]) -> np.dtype:
+    """What a frame's image holds: a debug output's int32, or the variant's colour values."""
+    return np.dtype(np.int32 if debug_output else np.uint8 if variant.output == "uint8" else np.float32)
 
 
 @contextmanager

@@ -33,17 +33,18 @@ class Stage:
     group: int = GROUP
 
 
-def _per_lane_group(n: int, variant: Variant) -> int:
+def _lane_groups(n: int, variant: Variant) -> int:
+    """Work-items for n points lit shade_lanes at a time."""
     return -(-n // variant.shade_lanes)
 
 
 TRANSFORM = Stage("transform", "transform.cl", "transform_vertices", lambda v, _: v.transform_options(),
                   lambda p, v: int(p["n_vertices"]))
 LIGHT_VERTICES = Stage("light", "light.cl", "light_vertices", lambda v, _: v.light_options(),
-                       lambda p, v: _per_lane_group(int(p["n_vertices"]), v))
+                       lambda p, v: _lane_groups(int(p["n_vertices"]), v))
 SETUP = Stage("setup", "setup.cl", "setup_triangles", lambda v, _: v.setup_options(), lambda p, v: int(p["n_tris"]))
 LIGHT_TRIANGLES = Stage("light", "light.cl", "light_triangles", lambda v, _: v.light_options(),
-                        lambda p, v: _per_lane_group(int(p["n_tris"]), v))
+                        lambda p, v: _lane_groups(int(p["n_tris"]), v))
 SCAN = Stage("bin", "bin.cl", "scan_tile_counts", lambda v, _: v.bin_options(), lambda p, v: 1, group=1)
 BIN = Stage("bin", "bin.cl", "bin_triangles", lambda v, _: v.bin_options(),
             lambda p, v: int(p["n_tris"]) + int(p["overflow_capacity"]))

@@ -8,7 +8,8 @@
 #include "lighting.h"
 
 /* The colours of triangle t (faces f) where some vertex has no normal, so no colour from the light stage
- * (w = 0): such a vertex is lit here with the face normal. */
+ * (w = 0): such a vertex is lit here with the face normal. The barycentrics come as three lanes, not their
+ * struct: the compiler may inline this call, and a struct by value would then stop Oclgrind (shade.h). */
 vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, real_lanes b2,
                                 const shading_inputs_t *in)
 {
@@ -17,10 +18,9 @@ vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, rea
     vec3_lanes c[3];
     for (int v = 0; v < 3; ++v) {
         float4 lit = in->lit_colors[vertex[v]];
-        vec3_lanes position = uniform3(in->vertices[vertex[v]].position);
         c[v] = lit.w > 0.0f ? uniform3(lit)
-                            : clamp3(illuminate(position, uniform3(in->tri_normals[t]), &s, in->lights,
-                                                in->n_lights), 0, 1);
+                            : clamp3(illuminate(uniform3(in->vertices[vertex[v]].position),
+                                                uniform3(in->tri_normals[t]), &s, in->lights, in->n_lights), 0, 1);
     }
     barycentrics_lanes b = {b0, b1, b2};
     return blend3(c[0], c[1], c[2], &b);
