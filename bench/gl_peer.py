@@ -2,8 +2,14 @@
 implements the contract's equations specialized to the scene's lights, as a user who cares about speed writes
 it: the light loop unrolled at generation time, one program per shading method, an RGBA8 framebuffer.
 
-It runs in a process of its own (`python bench/gl_peer.py ...`, driven by vs_llvmpipe.py): llvmpipe's LLVM and
-the LLVM inside PyPI's PoCL cannot live in one process (both register the same LLVM options and abort).
+It runs in a process of its own (`python bench/gl_peer.py ...`, driven by vs_llvmpipe.py and views.py):
+llvmpipe's LLVM and the LLVM inside PyPI's PoCL cannot live in one process (both register the same LLVM options
+and abort). It may import clshade's pure-Python modules, but never makes an OpenCL context.
+
+Two modes: `--frames N` draws the scene's own view N times per method (vs_llvmpipe.py); `--cameras FILE.npz`
+(eye, target, up: (N, 3) arrays, e.g. clshade.orbit's cameras) draws N views per method in one GL context, the
+programs and vertex buffers made once, per view the view-projection and eye uniforms written and the frame drawn
+and read back, and prints each method's total time over the N views (views.py).
 """
 from __future__ import annotations
 
@@ -13,11 +19,13 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
+from typing import Optional
 
-from clshade.scene import Mesh, Scene
+from clshade.scene import Camera, Mesh, Scene
 from clshade.timing import warm_up
-from clshade.transforms import look_at_rotation, perspective, translation
+from clshade.transforms import projection, translation, view_rotation
 
 
 class PeerUnavailable(RuntimeError):
@@ -147,14 +155,11 @@ class GLPeer:
         self.fbo = self.ctx.framebuffer(self.ctx.renderbuffer((width, height), 4),
                                         self.ctx.depth_renderbuffer((width, height)))
         self._draws: dict[str, list] = {}
+        self._programs: dict[str, list] = {}
 
     def _prepare(self, method: str) -> list:
         if method not in self._draws:
-            cam = self.scene.camera
-            out = self.scene.output
-            view = look_at_rotation(cam) @ translation(-np.asarray(cam.eye, dtype=np.float64))
-            view_projection = perspective(cam.fov_y, out.width / out.height, cam.near, cam.far) @ view
-            draws = []
+            draws, programs = [], []
             for mesh in self.scene.meshes:
                 vertex, fragment = shaders(self.scene, mesh, method)
                 program = self.ctx.program(vertex_shader=vertex, fragment_shader=fragment)
@@ -162,19 +167,35 @@ class GLPeer:
                 buffer = self.ctx.buffer(data.tobytes())
                 vao = self.ctx.vertex_array(program, [(buffer, " ".join(["3f"] * len(names)), *names)])
                 program["model"].write(mesh.matrix.T.astype(np.float32).tobytes())     # GL is column-major
-                program["view_projection"].write(view_projection.T.astype(np.float32).tobytes())
                 if "normal_matrix" in program:
                     normal = np.linalg.inv(mesh.matrix[:3, :3]).T
                     program["normal_matrix"].write(normal.T.astype(np.float32).tobytes())
-                if "eye" in program:
-                    program["eye"].value = tuple(float(v) for v in cam.eye)
                 draws.append(vao)
+                programs.append(program)
+            self._write_view(programs, self.scene.camera)
             self._draws[method] = draws
+            self._programs[method] = programs
         return self._draws[method]
 
-    def render(self, method: str) -> np.ndarray:
+    def _write_view(self, programs: list, camera: Camera) -> None:
+        """The camera's uniforms (view-projection, eye) into the programs: all a new view changes."""
+        out = self.scene.output
+        view = view_rotation(camera) @ translation(-np.asarray(camera.eye, dtype=np.float64))
+        view_projection = projection(camera, out.width, out.height) @ view
+        matrix = view_projection.T.astype(np.float32).tobytes()
+        eye = tuple(float(v) for v in camera.eye)
+        for program in programs:
+            program["view_projection"].write(matrix)
+            if "eye" in program:
+                program["eye"].value = eye
+
+    def render(self, method: str, camera: Optional[Camera] = None) -> np.ndarray:
+        """A frame of the scene's camera, or with `camera` of that view (its uniforms written, the programs and
+        buffers kept; it stays the method's view until another is given)."""
         import moderngl
         draws = self._prepare(method)
+        if camera is not None:
+            self._write_view(self._programs[method], camera)
         self.fbo.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         if self.scene.shading.cull == "back":
@@ -189,25 +210,74 @@ class GLPeer:
         return rgba[::-1, :, :3]     # GL's rows start at the bottom
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description="draw a scene with OpenGL on llvmpipe; print times as JSON")
-    parser.add_argument("scene", help="scene TOML file, or 'builtin'")
-    parser.add_argument("--size", required=True)
-    parser.add_argument("--methods", required=True)
-    parser.add_argument("--frames", type=int, required=True)
-    parser.add_argument("--out", type=Path, required=True, help="folder for the images (<method>.npy)")
-    args = parser.parse_args()
+def load_cameras(path: Path, scene: Scene) -> list[Camera]:
+    """The views of a --cameras file: the scene's camera with each row's eye, target and up."""
+    with np.load(path) as views:
+        eyes, targets, ups = (np.asarray(views[name], dtype=np.float64) for name in ("eye", "target", "up"))
+    return [replace(scene.camera, eye=tuple(e.tolist()), target=tuple(t.tolist()), up=tuple(u.tolist()))
+            for e, t, u in zip(eyes, targets, ups)]
+
+
+def peer_scene(source: str, size: str, up_axis: str) -> Scene:
+    """'builtin', a scene file, or a mesh file in bench/devices.py's scene (as bench/views.py builds it)."""
     from clshade.default_scene import default_scene
     from clshade.scenefile import load_scene, parse_size
-    scene = default_scene() if args.scene == "builtin" else load_scene(args.scene)
-    scene = scene.with_options(size=parse_size(args.size))
+    if source == "builtin":
+        return default_scene().with_options(size=parse_size(size))
+    if Path(source).suffix == ".toml":
+        return load_scene(source).with_options(size=parse_size(size))
+    from devices import make_scene   # pure Python: it builds a Scene, no OpenCL context
+    return make_scene(source, size, up_axis)
+
+
+def time_views(peer: GLPeer, methods: list[str], cameras: list[Camera], keep: tuple[int, ...],
+               out: Path) -> dict[str, float]:
+    """Per method, the wall time in ms of all the views, each drawn and read back; the views `keep` saved as
+    <method>-<index>.npy in `out`."""
+    totals = {}
+    for method in methods:
+        views = iter(range(len(cameras)))
+        # warmed up as clshade is: compilation, uploads, settling; cycling through the views themselves
+        warm_up(lambda: peer.render(method, cameras[next(views, 0)]))
+        kept = {}
+        start = time.perf_counter()
+        for index, camera in enumerate(cameras):
+            image = peer.render(method, camera)
+            if index in keep:
+                kept[index] = image
+        totals[method] = (time.perf_counter() - start) * 1e3
+        for index, image in kept.items():
+            np.save(out / f"{method}-{index}.npy", image)
+    return totals
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description="draw a scene with OpenGL on llvmpipe; print times as JSON")
+    parser.add_argument("scene", help="scene TOML file, a mesh file (bench/devices.py's scene), or 'builtin'")
+    parser.add_argument("--size", required=True)
+    parser.add_argument("--methods", required=True)
+    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="a mesh file's up axis")
+    mode = parser.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--frames", type=int, help="frames of the scene's own view, each timed")
+    mode.add_argument("--cameras", type=Path, help="npz of eye, target, up (N, 3): N views per method, timed in all")
+    parser.add_argument("--keep", default="0", help="with --cameras: the views to save, e.g. 0,50")
+    parser.add_argument("--out", type=Path, required=True, help="folder for the images (<method>.npy)")
+    args = parser.parse_args()
+    scene = peer_scene(args.scene, args.size, args.up_axis)
     try:
         peer = GLPeer(scene)
     except PeerUnavailable as error:
         print(json.dumps({"unavailable": str(error)}))
         return 0
+    methods = args.methods.split(",")
+    if args.cameras is not None:
+        cameras = load_cameras(args.cameras, scene)
+        keep = tuple(int(index) for index in args.keep.split(",") if index)
+        totals = time_views(peer, methods, cameras, keep, args.out)
+        print(json.dumps({"renderer": peer.renderer_name, "views": len(cameras), "totals": totals}))
+        return 0
     times = {}
-    for method in args.methods.split(","):
+    for method in methods:
         warm_up(lambda: peer.render(method))   # as clshade's: shader compilation, buffer uploads, settling
         times[method] = []
         for _ in range(args.frames):

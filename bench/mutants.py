@@ -78,8 +78,7 @@ FAULTS = [
           "#ifdef RENORMALIZE", "#ifdef RENORMALISE"),
     Fault("gouraud_unclamped", "Gouraud's vertex colours interpolated before clamping each to [0, 1]",
           "kernels/light.cl",
-          "vec3_lanes color = clamp3(illuminate(load3(p->position), load3(p->normal), &s, lights, n_lights), 0, 1);",
-          "vec3_lanes color = illuminate(load3(p->position), load3(p->normal), &s, lights, n_lights);"),
+          "vec3_lanes color = clamp3(lit, 0, 1);", "vec3_lanes color = lit;"),
     Fault("flat_at_first_vertex", "flat shading lit at the triangle's first vertex instead of its centroid",
           "kernels/light.cl",
           "put3((vertices[f.x].position + vertices[f.y].position + vertices[f.z].position) / 3.0f, k, p.position);",
@@ -116,6 +115,21 @@ FAULTS = [
     Fault("cull_inverted", "back-face culling removes the front faces",
           "kernels/setup.cl",
           "#define CULLED(area2) ((area2) > 0)", "#define CULLED(area2) ((area2) < 0)"),
+    # -- per-pixel outputs and cameras (outputs.h, lighting.h) --------------------------------------------------
+    Fault("output_bary_swapped", "the barycentrics output's b1 and b2 swapped",
+          "kernels/outputs.h",
+          "bary = (float3)(1.0f - b1 - b2, b1, b2);", "bary = (float3)(1.0f - b1 - b2, b2, b1);"),
+    Fault("output_normal_unit_length_lost", "the normal output's interpolated normal not renormalized",
+          "kernels/outputs.h",
+          "normal = len > 0.0f ? blended / len : face_n.xyz;", "normal = len > 0.0f ? blended : face_n.xyz;"),
+    Fault("ortho_view_per_point", "an orthographic camera lit with each point's direction to the eye, as a "
+          "perspective camera is (a misspelt build option)",
+          "kernels/lighting.h",
+          "#if !defined(NO_SPECULAR) && defined(ORTHOGRAPHIC)", "#if !defined(NO_SPECULAR) && defined(ORTHOGRAPHIK)"),
+    Fault("position_output_eye_low_dropped", "the position output given the eye rounded to float32 (its low part "
+          "dropped), so that a scene far from the origin loses its precision",
+          "kernels/outputs.h",
+          "position = (relative + in->eye_low.xyz) + in->eye_high.xyz;", "position = relative + in->eye_high.xyz;"),
     # -- the host (clshade/) ---------------------------------------------------------------------------------
     Fault("normal_matrix_transposed", "normals transformed by the inverse, not the inverse transpose, of the "
           "model matrix",
@@ -131,15 +145,21 @@ FAULTS = [
           "clshade/packing.py",
           "offset = np.asarray(light.position, dtype=np.float64) - eye",
           "offset = np.asarray(light.position, dtype=np.float64)"),
+    Fault("opencv_half_pixel", "OpenCV's principal point taken as a pixel's corner, not its centre (half a pixel "
+          "off)",
+          "clshade/transforms.py",
+          "[2.0 * fx / width, 0.0, 1.0 - 2.0 * (cx + 0.5) / width, 0.0],",
+          "[2.0 * fx / width, 0.0, 1.0 - 2.0 * cx / width, 0.0],"),
 ]
 
 # The fast subset, quickest and most telling first (-x stops a killed fault at its first failure): hand-computed
 # pixels, the raster rules, the guards written for this run, many meshes under every kind of matrix, coverage
-# against the reference rasterizer, and the slowest last, every method, model and light rig against the
-# reference. Under a minute unmutated on one device of a 2-core machine (kernels cached); test_extremes (650
-# runs per device) is left out: no fault needs it.
+# against the reference rasterizer, every method, model and light rig against the reference, then the camera
+# forms and the per-pixel outputs against it. About three minutes unmutated on one device of a 2-core machine
+# (kernels cached); test_extremes (650 runs per device) is left out: no fault needs it.
 SUBSET = ["tests/test_equations.py", "tests/test_raster.py", "tests/test_fault_guards.py",
-          "tests/test_many_meshes.py", "tests/test_watertight.py", "tests/test_against_reference.py"]
+          "tests/test_many_meshes.py", "tests/test_watertight.py", "tests/test_against_reference.py",
+          "tests/test_cameras.py", "tests/test_outputs.py"]
 
 # Loaded into the child pytest: records what it really imports, for the runner to check.
 PROBE = '''

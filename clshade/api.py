@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Optional, Union
+from typing import Optional, Sequence, Union
 
 import numpy as np
 
 from clshade.errors import UsageError
+from clshade.outputs import Frame, validate_outputs
 from clshade.renderer import Renderer
 from clshade.scene import Scene
 from clshade.scenefile import load_scene
@@ -19,16 +20,20 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
            size: Optional[tuple[int, int]] = None, dtype: type = np.float32, device: Optional[str] = None,
            cull: Optional[str] = None, precision: Optional[str] = None, math: Optional[str] = None,
            renormalize: Optional[bool] = None, kernels: Optional[str] = None,
-           min_ssim: Optional[float] = None) -> np.ndarray:
+           min_ssim: Optional[float] = None,
+           outputs: Union[None, str, Sequence[str]] = None) -> Union[np.ndarray, Frame]:
     """Renders a scene (or a scene file) once.
 
-    Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit values.
+    Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit values;
+    with outputs (names of per-pixel outputs: docs/outputs.md), a clshade.Frame of exactly those instead.
     size=(width, height) replaces the output size (fov_y stays, the aspect follows). The other keywords
     override the scene's `[shading]` table; None keeps the scene's value. device: see clshade.device.
     min_ssim=S instead picks method, precision, math, renormalize and kernels: the fastest variant whose SSIM
     against the accurate image meets S on a probe of this scene (clshade.choose; the choice is logged to the
     "clshade" logger at INFO level).
     """
+    if outputs is not None:
+        outputs = validate_outputs(outputs)   # before anything is built
     scene = scene_or_path if isinstance(scene_or_path, Scene) else load_scene(scene_or_path)
     scene = scene.with_options(size=size, method=method, model=model, cull=cull, precision=precision, math=math,
                                renormalize=renormalize, kernels=kernels)
@@ -45,4 +50,4 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         choice = choose_variant(scene, min_ssim, device=device)
         log.info(choice.describe())
         scene = scene.with_options(**choice.chosen.options)
-    return Renderer(scene, device=device).render(dtype=dtype)
+    return Renderer(scene, device=device).render(dtype=dtype, outputs=outputs)

@@ -21,6 +21,7 @@ MF = cl.mem_flags
 
 # device bytes per element, for the memory check before anything is allocated
 _PER_PIXEL = 12 + 3 + 4     # the float and 8-bit RGB images and a debug output's int image
+_PER_PLANE = 4              # device bytes per pixel of each plane of the per-pixel outputs (clshade.outputs)
 _PER_VERTEX = 5 * 16 + 4 + 16   # object and transformed vertices, the mesh index, a lit colour
 # faces, object and world face normals, a lit colour, a screen-triangle slot with its word and barycentrics
 _PER_TRI = 4 * 16 + layout.raster_tri_dtype.itemsize + 4 + layout.piece_bary_dtype.itemsize
@@ -37,6 +38,7 @@ class DeviceBuffers:
         self.generation = 0
         self.named: dict[str, cl.Buffer] = {}
         self._images: dict[np.dtype, cl.Buffer] = {}
+        self._planes: dict[int, cl.Buffer] = {}
         self.region = region
         n_vertices, n_tris = len(meshes.object_positions), len(meshes.faces)
         self._check_memory(region[0] * region[1], n_vertices, n_tris)
@@ -80,13 +82,14 @@ class DeviceBuffers:
         self.named[name] = self._new(array.nbytes, MF.READ_ONLY, array)
         self.generation += 1
 
-    def write(self, name: str, array: np.ndarray) -> None:
+    def write(self, name: str, array: np.ndarray, *, blocking: bool = True) -> None:
         """The array's values into `name`'s buffer where they fill it (the frame plans keep it), else a new buffer.
-        An empty array leaves the buffer as it is: no kernel reads it."""
+        An empty array leaves the buffer as it is: no kernel reads it. blocking=False only enqueues the copy
+        into the buffer, after the commands before it: the array must then live until the queue has run it."""
         array = np.ascontiguousarray(array)
         buffer = self.named.get(name)
         if buffer is not None and array.nbytes == buffer.size:
-            cl.enqueue_copy(self.device.queue, buffer, array, is_blocking=True)
+            cl.enqueue_copy(self.device.queue, buffer, array, is_blocking=blocking)
         elif buffer is None or array.nbytes > 0:
             self.upload(name, array)
 
@@ -107,11 +110,6 @@ class DeviceBuffers:
     def size_tile_lists(self, capacity: int) -> None:
         self.tile_list_capacity = capacity
         self.allocate("tile_lists", 4 * capacity)
-
-    def fits(self, counts: np.ndarray) -> bool:
-        """Whether a frame with these frame_counts_t fitted the buffers."""
-        return (int(counts["overflow_pieces"]) <= self.overflow_capacity
-                and int(counts["tile_entries"]) <= self.tile_list_capacity)
 
     def grow(self, counts: np.ndarray) -> None:
         """Larger buffers for what a frame counted (frame_counts_t) beyond their capacity."""
@@ -134,3 +132,17 @@ class DeviceBuffers:
         if dtype not in self._images:
             self._images[dtype] = self._new(channels * dtype.itemsize * pitch * height, MF.READ_WRITE)
         return self._images[dtype], pitch
+
+    def planes(self, count: int) -> cl.Buffer:
+        """The device buffer of `count` planes of per-pixel outputs (one int per pixel of the region each; a
+        placeholder where a frame writes none). Like image(), it leaves the generation as it is."""
+        if count not in self._planes:
+            width, height = self.region
+            nbytes = count * _PER_PLANE * width * height
+            have = self.device.info.device.global_mem_size
+            if nbytes > have // 2:
+                raise DeviceError(f"{self.where}: these outputs need {nbytes / 2**20:.0f} MiB of device memory "
+                                  f"for their {count} planes, {self.device.info.name} has {have / 2**20:.0f} MiB: "
+                                  f"ask for fewer outputs or a smaller image")
+            self._planes[count] = self._new(nbytes, MF.READ_WRITE)
+        return self._planes[count]

@@ -5,12 +5,14 @@ import argparse
 import logging
 import sys
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from typing import NoReturn, Optional, Sequence
 
 import numpy as np
 
 from clshade.errors import ClshadeError, UsageError
+from clshade.outputs import OUTPUTS, validate_outputs
 from clshade.scene import CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS
 
 EXIT_USAGE = 2
@@ -25,10 +27,21 @@ def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="clshade", description="Render shaded triangle meshes with OpenCL kernels.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    render = commands.add_parser("render", help="render a scene file (or the built-in scene) to PNG / .npy")
+    render = commands.add_parser("render", help="render a scene file (or the built-in scene) to PNG / .npy, "
+                                 "its per-pixel outputs to .npz / a sheet")
     render.add_argument("scene", nargs="?", type=Path, help="scene TOML file; omitted: the built-in scene")
     render.add_argument("-o", "--output", type=Path, help="PNG to write")
     render.add_argument("--npy", type=Path, help="also (or instead) write the float32 image as .npy")
+    render.add_argument("--outputs", type=_output_names, metavar="NAMES",
+                        help=f"per-pixel outputs to write to --npz and/or --sheet, a comma list of "
+                             f"{', '.join(OUTPUTS)} (docs/scene-format.md, Outputs)")
+    render.add_argument("--npz", type=Path,
+                        help="write the --outputs as a compressed .npz, one array per name in its contract dtype; "
+                             "plus `color` (float32 linear RGB in [0, 1], as --npy) when -o or --npy renders it")
+    render.add_argument("--sheet", type=Path, metavar="PNG",
+                        help="write one labelled picture of the --outputs (plus the colour when -o or --npy "
+                             "renders it), to look at. --npz and --sheet need --outputs: for the colour alone "
+                             "give --outputs color")
     render.add_argument("--method", choices=METHODS)
     render.add_argument("--model", choices=MODELS)
     render.add_argument("--size", metavar="WxH", help="replace the output size, e.g. 1920x1080")
@@ -53,19 +66,57 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _output_names(text: str) -> tuple[str, ...]:
+    """--outputs' comma list, checked as the parse goes (one line, exit 2, before any scene is read)."""
+    names = tuple(name.strip() for name in text.split(","))
+    if "" in names:
+        raise argparse.ArgumentTypeError(f"empty name in {text!r}: give a comma list of {', '.join(OUTPUTS)}")
+    try:
+        validate_outputs(names)
+    except UsageError as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix("outputs: ")) from None
+    return names
+
+
+def _check_destinations(args: argparse.Namespace) -> None:
+    """What render writes where, refused before anything is rendered when there is nothing to write or outputs
+    have nowhere to go."""
+    if args.outputs is not None and args.npz is None and args.sheet is None:
+        raise ClshadeError("render: --outputs needs --npz OUT.npz and/or --sheet OUT.png to write them to")
+    for flag, path in (("--npz", args.npz), ("--sheet", args.sheet)):
+        if path is not None and args.outputs is None:
+            raise ClshadeError(f"render: {flag} needs --outputs NAMES (for the colour alone: --outputs color)")
+    if args.output is None and args.npy is None and args.outputs is None:
+        raise ClshadeError("render: nothing to write: give -o OUT.png, --npy OUT.npy, or --outputs NAMES with "
+                           "--npz OUT.npz / --sheet OUT.png")
+
+
+def _save_npz(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
+    # through an open file: np.savez_compressed would add ".npz" to a name without it
+    try:
+        with open(path, "wb") as file:
+            np.savez_compressed(file, **arrays)
+    except OSError as error:
+        raise ClshadeError(f"{path}: cannot write: {error}") from None
+
+
 def _render(args: argparse.Namespace) -> None:
     from clshade.api import render
     from clshade.default_scene import default_scene
     from clshade.images import save_png
     from clshade.scenefile import parse_size
 
-    if args.output is None and args.npy is None:
-        raise ClshadeError("render: nothing to write: give -o OUT.png and/or --npy OUT.npy")
+    _check_destinations(args)
     size = parse_size(args.size) if args.size is not None else None
     scene = default_scene() if args.scene is None else args.scene
-    image = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
-                   precision=args.precision, math=args.math, renormalize=args.renormalize, kernels=args.kernels,
-                   min_ssim=args.min_ssim)
+    wants_color = args.output is not None or args.npy is not None
+    # one render: the colour, when -o/--npy wants it, comes from the same frame as the outputs
+    outputs = None if args.outputs is None else tuple(args.outputs) + (("color",) if wants_color else ())
+    rendered = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
+                      precision=args.precision, math=args.math, renormalize=args.renormalize,
+                      kernels=args.kernels, min_ssim=args.min_ssim, outputs=outputs)
+    frame = None if outputs is None else rendered
+    image = rendered if frame is None else frame["color"] if "color" in frame else None
     if args.output is not None:
         save_png(args.output, image)
     if args.npy is not None:
@@ -73,6 +124,13 @@ def _render(args: argparse.Namespace) -> None:
             np.save(args.npy, image)
         except OSError as error:
             raise ClshadeError(f"{args.npy}: cannot write: {error}") from None
+    if args.npz is not None:
+        _save_npz(args.npz, frame)
+    if args.sheet is not None:
+        from clshade.sheet import save_sheet
+        height, width = next(iter(frame.values())).shape[:2]
+        name = "built-in scene" if args.scene is None else args.scene.name
+        save_sheet(args.sheet, frame, title=f"{name} {width}x{height}")
 
 
 def _compare(args: argparse.Namespace) -> None:

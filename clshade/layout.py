@@ -21,6 +21,9 @@ frame_params_dtype = np.dtype([
     ("n_lights", np.int32),
     ("row_pitch", np.int32),
     ("background", np.float32, 4),
+    ("view_axis", np.float32, 4),
+    ("eye_high", np.float32, 4),
+    ("eye_low", np.float32, 4),
 ])
 
 frame_counts_dtype = np.dtype([

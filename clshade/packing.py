@@ -10,7 +10,7 @@ from clshade import layout
 from clshade.constants import FAR_LIGHT
 from clshade.meshes import used_bounds
 from clshade.scene import Scene
-from clshade.transforms import look_at_rotation, normal_matrix, perspective, translation
+from clshade.transforms import normal_matrix, projection, translation, view_rotation
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
@@ -65,8 +65,7 @@ def pack_xforms(scene: Scene, centres: tuple[np.ndarray, ...]) -> np.ndarray:
     cam = scene.camera
     eye = np.asarray(cam.eye, dtype=np.float64)
     out = scene.output
-    projection = perspective(cam.fov_y, out.width / out.height, cam.near, cam.far)
-    view_projection = projection @ look_at_rotation(cam)
+    view_projection = projection(cam, out.width, out.height) @ view_rotation(cam)
     xforms = np.zeros(len(scene.meshes), dtype=layout.mesh_xform_dtype)
     for index, (mesh, centre) in enumerate(zip(scene.meshes, centres)):
         model = translation(-eye) @ mesh.matrix @ translation(centre)

@@ -1,11 +1,13 @@
 """The Renderer: a scene kept on one OpenCL device for repeated frames. The stages are clshade.stages', the
-buffers clshade.buffers'; this is the facade over them, and the loop that reads a frame back."""
+buffers clshade.buffers', the outputs' layout clshade.outputs'; this is the facade over them, and the loop that
+enqueues a frame (or many views) and reads it back."""
 from __future__ import annotations
 
+from collections import deque
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterator, Optional, Sequence, Union
+from typing import Iterable, Iterator, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 import pyopencl as cl
@@ -16,17 +18,20 @@ from clshade.constants import GUARD_PX, PLAN_CACHE_SIZE, TILE_H, TILE_W, VARIANT
 from clshade.device import ComputeDevice, DeviceInfo
 from clshade.device_choice import choose_device
 from clshade.errors import DeviceError, UsageError
+from clshade.outputs import PLANES, Frame, plane_count, unpack_planes, validate_outputs
 from clshade.packing import pack_lights, pack_materials, pack_meshes, pack_xforms
 from clshade.scene import Camera, Light, Scene
 from clshade.scenefile import load_scene, validate_built_scene, validate_camera, validate_crop, validate_lights
 from clshade.stages import Plan, make_plan
-from clshade.variant import Variant
+from clshade.transforms import view_axis
+from clshade.variant import COVERAGE_COUNT, Variant
 
 class Renderer:
     """Keeps a scene on one device for repeated frames: context, compiled programs and buffers.
 
     `Renderer(scene)` uploads the meshes once; `update(camera=..., lights=...)` changes the view or the lights
-    without touching them; `render()` draws a frame. crop=(x0, y0, width, height) draws only that rectangle of
+    without touching them; `render()` draws a frame (`outputs=`: its per-pixel outputs, docs/outputs.md), and
+    `render_many(cameras)` / `iter_views(cameras)` the frames of many views. crop=(x0, y0, width, height) draws only that rectangle of
     the image (pixel for pixel the full frame's), e.g. for a quick probe at full resolution. device: a
     name or DeviceInfo (see clshade.device), or a ComputeDevice to share with other renderers.
     """
@@ -51,22 +56,43 @@ class Renderer:
         self.buffers = DeviceBuffers(self.device, self.scene.name, meshes, (self.width, self.height),
                                      self.tiles_x * self.tiles_y)
         self._timeline: list[tuple[str, cl.Event]] = []
-        # render()'s options -> their variant; (variant, debug output) -> the frame's plan
+        # render()'s options -> their variant; (variant, the outputs it writes) -> the frame's plan
         self._variants: dict[tuple, Variant] = {}
-        self._plans: dict[tuple[Variant, Optional[str]], Plan] = {}
+        self._plans: dict[tuple[Variant, tuple[str, ...]], Plan] = {}
+        self._view = 0   # camera moves so far
+        # Views iter_views enqueues before it collects the first of them. A CPU runtime's threads fill every core
+        # while a frame runs, so there the host's work for the next view competes with the kernels instead of
+        # overlapping them: one view ahead was 4 % slower than none on 2 cores (docs/outputs.md).
+        self.views_ahead = 0 if self.device.info.is_cpu else 1
         self._upload_view_and_lights()
 
     def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
         """Moves the camera and/or replaces the lights; meshes and programs stay."""
         if camera is not None:
-            self.scene = replace(self.scene, camera=validate_camera(self.scene.name, camera))
+            self._set_camera(camera)
         if lights is not None:
             self.scene = replace(self.scene, lights=tuple(validate_lights(self.scene.name, lights)))
-        self._variants.clear()   # the lights choose the specialized kernels
-        self._upload_view_and_lights()
+            self._variants.clear()   # the lights choose the specialized kernels
+            self._upload_lights()
+
+    def _set_camera(self, camera: Camera, *, blocking: bool = True) -> list[np.ndarray]:
+        """The camera's view on the device; returns the host arrays written, which a write that does not block
+        must outlive."""
+        camera = validate_camera(self.scene.name, camera)
+        if (camera.projection == "orthographic") != (self.scene.camera.projection == "orthographic"):
+            self._variants.clear()   # the kind of projection chooses the lighting's view vector
+        self.scene = replace(self.scene, camera=camera)
+        self._view += 1   # the plans' frame_params_t hold the old view axis
+        xforms, lights = pack_xforms(self.scene, self._centres), pack_lights(self.scene)
+        self.buffers.write("xforms", xforms, blocking=blocking)
+        self.buffers.write("lights", lights, blocking=blocking)   # their positions are eye-relative
+        return [xforms, lights]
 
     def _upload_view_and_lights(self) -> None:
         self.buffers.write("xforms", pack_xforms(self.scene, self._centres))
+        self._upload_lights()
+
+    def _upload_lights(self) -> None:
         lights = pack_lights(self.scene)
         self.n_lights = len(lights)
         self.buffers.write("lights", lights)
@@ -93,29 +119,58 @@ class Renderer:
         self._variants[key] = variant
         return variant
 
-    def render(self, *, method: Optional[str] = None, model: Optional[str] = None,
-               dtype: type = np.float32, **options: object) -> np.ndarray:
+    def render(self, *, method: Optional[str] = None, model: Optional[str] = None, dtype: type = np.float32,
+               outputs: Union[None, str, Sequence[str]] = None, **options: object) -> Union[np.ndarray, Frame]:
         """Draws one frame.
 
         Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit
-        values. Keyword options override the scene's `[shading]` table for this frame (cull, precision, math,
-        renormalize, kernels).
+        values. outputs: names of per-pixel outputs (clshade.outputs.OUTPUTS; docs/outputs.md): a Frame of
+        exactly those instead, "color" among them only when asked. Keyword options override the scene's
+        `[shading]` table for this frame (cull, precision, math, renormalize, kernels).
         """
         if "size" in options:
             raise UsageError("size: a Renderer draws one size; make a Renderer of scene.with_options(size=...)")
         variant = self.variant(dtype=dtype, method=method, model=model, **options)
-        return self._frame(variant, None, (self.height, self.width, 3))
+        if outputs is None:
+            return self._draw(variant, COLOR)["color"]
+        return Frame(self._draw(variant, validate_outputs(outputs)))
+
+    def iter_views(self, cameras: Iterable[Camera], outputs: Union[None, str, Sequence[str]] = None,
+                   **options: object) -> Iterator[Union[np.ndarray, Frame]]:
+        """Each camera's frame in turn, as render(outputs=..., **options) gives it after update(camera=...), bit
+        for bit; one view at a time is held, however many there are. The meshes and programs stay on the device,
+        and only the view is written for each camera; on a device other than a CPU each view is enqueued before
+        the last one is read back, so that the host's work overlaps the device's (views_ahead). The Renderer's
+        own camera is the same afterwards."""
+        writes = COLOR if outputs is None else validate_outputs(outputs)
+        for arrays in self._views(cameras, writes, options):
+            yield arrays["color"] if outputs is None else Frame(arrays)
+
+    def render_many(self, cameras: Sequence[Camera], outputs: Union[None, str, Sequence[str]] = None,
+                    **options: object) -> Union[np.ndarray, Frame]:
+        """The frames of many cameras (iter_views'), stacked: (N, height, width, 3), or with outputs a Frame of
+        arrays with a first axis of N."""
+        cameras = list(cameras)
+        writes = COLOR if outputs is None else validate_outputs(outputs)
+        variant = self.variant(**{"dtype": np.float32, **options})
+        stacked = {name: np.empty((len(cameras), *self._output_shape(name)), dtype=_output_dtype(variant, name))
+                   for name in writes}
+        for index, arrays in enumerate(self._views(cameras, writes, options, stacked)):
+            for name, array in arrays.items():
+                if not np.shares_memory(array, stacked[name][index]):
+                    stacked[name][index] = array
+        return stacked["color"] if outputs is None else Frame(stacked)
 
     def coverage_counts(self, **options: object) -> np.ndarray:
         """A debug output: (height, width) int32, how many screen triangles cover each pixel centre, before the
         depth test (a clipped triangle's pieces count one each). A closed mesh with cull="back" covers each
         pixel it hides exactly once, and the triangles around a shared edge never both."""
-        return self._frame(self.variant(**options), "COVERAGE_COUNT", (self.height, self.width))
+        return self._draw(self.variant(**options), COVERAGE_COUNT)["coverage_count"]
 
     def triangle_ids(self, **options: object) -> np.ndarray:
-        """A debug output: (height, width) int32, the triangle drawn at each pixel (numbered across meshes in
-        scene order) by a frame with these options, -1 where the background shows."""
-        return self._frame(self.variant(**options), "TRIANGLE_IDS", (self.height, self.width))
+        """(height, width) int32, the triangle drawn at each pixel (numbered across meshes in scene order) by a
+        frame with these options, -1 where the background shows: render(outputs="triangle_id")'s."""
+        return self._draw(self.variant(**options), ("triangle_id",))["triangle_id"]
 
     def stage_times_ms(self) -> dict[str, float]:
         """The last frame's device time per stage in ms, from OpenCL profiling events: transform, light (Gouraud's
@@ -145,46 +200,119 @@ class Renderer:
         frame["n_lights"] = self.n_lights
         frame["row_pitch"] = row_pitch
         frame["background"][:3] = out.background
+        frame["view_axis"][:3] = view_axis(self.scene.camera)
+        eye = np.asarray(self.scene.camera.eye, dtype=np.float64)
+        frame["eye_high"][:3] = eye
+        frame["eye_low"][:3] = eye - frame["eye_high"][:3]
         return frame
 
-    def _plan(self, variant: Variant, debug_output: Optional[str]) -> Plan:
-        """The frame's plan, made again where a buffer it holds was replaced."""
-        key = (variant, debug_output)
+    def _plan(self, variant: Variant, writes: tuple[str, ...]) -> Plan:
+        """The frame's plan, made again where a buffer it holds was replaced, its frame_params_t set again where
+        the camera moved."""
+        key = (variant, writes)
         plan = self._plans.get(key)
         if plan is None or plan.generation != self.buffers.generation:
             if len(self._plans) >= PLAN_CACHE_SIZE:
                 self._plans.clear()
-            image, pitch = self.buffers.image(_image_dtype(variant, debug_output))
-            plan = make_plan(self.device, variant, debug_output, self._frame_params(pitch), self.buffers.named,
-                             image, self.buffers.generation)
+            image, pitch = self.buffers.image(_image_dtype(variant, writes))
+            plan = make_plan(self.device, variant, writes, self._frame_params(pitch), self.buffers.named,
+                             image, self.buffers.planes(plane_count(writes)), self.buffers.generation)
+            plan.view = self._view
             self._plans[key] = plan
+        elif plan.view != self._view:
+            plan.set_frame(self._frame_params(plan.row_pitch), self._view)
         return plan
 
-    def _frame(self, variant: Variant, debug_output: Optional[str], shape: tuple[int, ...]) -> np.ndarray:
-        """Enqueues a frame's stages and the readback of its image without waiting on the device in between:
-        the clipped-triangle overflow and the tile lists are sized by their last frame's need, and the frame's
-        counts come back with the image. A frame that outgrew either is drawn again, larger."""
-        dtype = _image_dtype(variant, debug_output)
+    def _output_shape(self, name: str) -> tuple[int, ...]:
+        return (self.height, self.width, 3) if name == "color" else (self.height, self.width, *(
+            (PLANES[name][0],) if PLANES[name][0] > 1 else ()))
+
+    def _draw(self, variant: Variant, writes: tuple[str, ...]) -> dict[str, np.ndarray]:
+        """A frame drawn now: the clipped-triangle overflow and the tile lists are sized by their last frame's
+        need, and a frame that outgrew either is drawn again, larger."""
         with _device_errors(self):
             while True:
-                plan = self._plan(variant, debug_output)
-                result = self._enqueue(plan, np.empty(shape, dtype=dtype))
-                counts = np.empty((), dtype=layout.frame_counts_dtype)
-                # the image's copy first, then the counts', none blocking: the host wakes once, when the in-order
-                # queue has run everything
-                cl.enqueue_copy(self.device.queue, counts, self.buffers.named["counts"], is_blocking=False).wait()
-                if self.buffers.fits(counts):
-                    return result
-                self.buffers.grow(counts)
+                job = self._enqueue_frame(variant, writes)
+                arrays = self._finish(job)
+                if arrays is not None:
+                    return arrays
+                self.buffers.grow(job.counts)
 
-    def _enqueue(self, plan: Plan, result: np.ndarray) -> np.ndarray:
-        """The plan's steps and the copy of its image into `result`, all enqueued."""
+    def _views(self, cameras: Iterable[Camera], writes: tuple[str, ...], options: dict,
+               into: Optional[dict[str, np.ndarray]] = None) -> Iterator[dict[str, np.ndarray]]:
+        """Each camera's frame, enqueued up to views_ahead views before it is collected; into: arrays stacked on a
+        first axis of views, whose slices the colour is read into."""
+        own_camera = self.scene.camera
+        in_flight: deque = deque()
+        try:
+            with _device_errors(self):
+                for index, camera in enumerate(cameras):
+                    # a write that does not block is what lets a view go ahead; PoCL runs a frame after one
+                    # 7 % slower than after a blocking write, so views that do not go ahead block
+                    keep = self._set_camera(camera, blocking=self.views_ahead == 0)
+                    variant = self.variant(**{"dtype": np.float32, **options})
+                    job = self._enqueue_frame(variant, writes, keep,
+                                              into["color"][index] if into and "color" in into else None)
+                    in_flight.append((camera, variant, job))
+                    if len(in_flight) > self.views_ahead:
+                        yield self._collect(*in_flight.popleft(), writes)
+                while in_flight:
+                    yield self._collect(*in_flight.popleft(), writes)
+        finally:
+            self.device.queue.finish()   # nothing enqueued may outlive the host arrays it reads or writes
+            self._set_camera(own_camera)
+
+    def _collect(self, camera: Camera, variant: Variant, job: "_Job", writes: tuple[str, ...]
+                 ) -> dict[str, np.ndarray]:
+        """An enqueued view's arrays; one that outgrew a buffer is drawn again, on its own."""
+        arrays = self._finish(job)
+        if arrays is None:
+            self.buffers.grow(job.counts)
+            self._set_camera(camera)
+            arrays = self._draw(variant, writes)
+        return arrays
+
+    def _enqueue_frame(self, variant: Variant, writes: tuple[str, ...], keep: Sequence[np.ndarray] = (),
+                       color: Optional[np.ndarray] = None) -> "_Job":
+        """Enqueues a frame's stages and the readback of its images and counts, none blocking: the host wakes
+        once, when the in-order queue has run everything. color: where to read a colour image into."""
+        plan = self._plan(variant, writes)
         queue = self.device.queue
         self._timeline = []
         for stage, enqueue in plan.steps:
             event = enqueue(queue)
             if stage and self.device.profile:
                 self._timeline.append((stage, event))
+        images = {}
+        if writes == COVERAGE_COUNT or "color" in writes:
+            name = writes[0]
+            images[name] = self._read_image(plan, np.empty(self._output_shape("color")[:2 if writes == COVERAGE_COUNT
+                                                                                     else 3],
+                                                           dtype=_image_dtype(variant, writes))
+                                            if color is None else color)
+        planes = None
+        if plane_count(writes):
+            planes = np.empty(plane_count(writes) * self.width * self.height, dtype=np.int32)
+            self._readback(cl.enqueue_copy(queue, planes, plan.planes, is_blocking=False))
+        counts = np.empty((), dtype=layout.frame_counts_dtype)
+        done = cl.enqueue_copy(queue, counts, self.buffers.named["counts"], is_blocking=False)
+        return _Job(writes, images, planes, counts, done, plan.frame, list(keep))
+
+    def _finish(self, job: "_Job") -> Optional[dict[str, np.ndarray]]:
+        """A job's arrays once the device has run it, in OUTPUTS' order; None where it outgrew a buffer (a count
+        in frame_counts_t past its capacity in the job's frame_params_t), so that it was not drawn whole."""
+        job.done.wait()
+        if (int(job.counts["overflow_pieces"]) > int(job.frame["overflow_capacity"])
+                or int(job.counts["tile_entries"]) > int(job.frame["tile_list_capacity"])):
+            return None
+        arrays = dict(job.images)
+        if job.planes is not None:
+            arrays.update(unpack_planes(job.planes, job.writes, (self.height, self.width)))
+        return {name: arrays[name] for name in job.writes}
+
+    def _read_image(self, plan: Plan, result: np.ndarray) -> np.ndarray:
+        """Enqueues the copy of the plan's image into `result`, without its rows' padding."""
+        queue = self.device.queue
         if plan.row_pitch == self.width:
             copy = cl.enqueue_copy(queue, result, plan.image, is_blocking=False)
         else:
@@ -193,14 +321,39 @@ class Renderer:
                                    region=(row_bytes, self.height),
                                    buffer_pitches=(row_bytes // self.width * plan.row_pitch,),
                                    host_pitches=(row_bytes,), is_blocking=False)
-        if self.device.profile:
-            self._timeline.append(("readback", copy))
+        self._readback(copy)
         return result
 
+    def _readback(self, copy: cl.Event) -> None:
+        if self.device.profile:
+            self._timeline.append(("readback", copy))
 
-def _image_dtype(variant: Variant, debug_output: Optional[str]) -> np.dtype:
-    """What a frame's image holds: a debug output's int32, or the variant's colour values."""
-    return np.dtype(np.int32 if debug_output else np.uint8 if variant.output == "uint8" else np.float32)
+
+class _Job(NamedTuple):
+    """A frame enqueued: where its results land once the queue has run it."""
+    writes: tuple[str, ...]
+    images: dict[str, np.ndarray]    # the colour (or coverage) image, as read back
+    planes: Optional[np.ndarray]     # the other outputs' int32 planes, as read back
+    counts: np.ndarray               # its frame_counts_t
+    done: cl.Event                   # the counts' copy, its last command
+    frame: np.ndarray                # its frame_params_t, with the capacities it was drawn with
+    keep: list[np.ndarray]           # host arrays written to the device without blocking
+
+
+COLOR = ("color",)
+
+
+def _image_dtype(variant: Variant, writes: tuple[str, ...]) -> np.dtype:
+    """What a frame's image holds: the coverage's int32, or the variant's colour values."""
+    return np.dtype(np.int32 if writes == COVERAGE_COUNT else np.uint8 if variant.output == "uint8"
+                    else np.float32)
+
+
+def _output_dtype(variant: Variant, name: str) -> np.dtype:
+    """An output's dtype as a Frame holds it."""
+    if name == "color":
+        return _image_dtype(variant, COLOR)
+    return np.dtype(bool) if name == "mask" else np.dtype(PLANES[name][1])
 
 
 @contextmanager

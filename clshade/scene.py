@@ -39,9 +39,22 @@ class Output:
     background: Vec3 = (0.0, 0.0, 0.0)
 
 
+PROJECTIONS = ("perspective", "orthographic")
+
+
 @dataclass(frozen=True)
 class Camera:
-    """gluLookAt(eye, target, up) then gluPerspective(fov_y degrees, width / height, near, far)."""
+    """One of the contract's three camera forms (docs/scene-format.md, "Cameras").
+
+    - perspective (the default): gluLookAt(eye, target, up) then gluPerspective(fov_y degrees, width / height,
+      near, far);
+    - orthographic: gluLookAt(eye, target, up) then glOrtho over `ortho_height` world units of the image's
+      height (the width follows the aspect);
+    - OpenCV's calibrated pinhole (`Camera.from_opencv`): `intrinsics` (fx, fy, cx, cy) in pixels and
+      `world_to_camera`, the 4x4 [R | t] rows (x right, y down, z forward). Its eye, target and up are then
+      derived from it: the camera centre -R^T t, the point of the optical axis nearest the world origin (a
+      point ahead of the camera where that is behind it), and -R^T y; the view is R itself.
+    """
 
     eye: Vec3
     target: Vec3
@@ -49,6 +62,59 @@ class Camera:
     fov_y: float = 45.0
     near: float = 0.1
     far: float = 100.0
+    projection: Literal["perspective", "orthographic"] = "perspective"
+    ortho_height: Optional[float] = None
+    intrinsics: Optional[tuple[float, float, float, float]] = None
+    world_to_camera: Optional[tuple[tuple[float, float, float, float], ...]] = None
+
+    @classmethod
+    def from_opencv(cls, K: Any, world_to_camera: Any, *, near: float = 0.1, far: float = 100.0) -> "Camera":
+        """OpenCV's camera: K, the 3x3 camera matrix (or [fx, fy, cx, cy]), and world_to_camera, the 4x4 (or
+        3x4) [R | t] that takes a world point X to R X + t. Skew is refused; the rest is checked by the scene
+        file's rules when the camera is used (a Renderer, update(), render())."""
+        k = np.asarray(K, dtype=np.float64)
+        if k.shape == (3, 3):
+            if k[0, 1] != 0.0:
+                raise checks.error("<camera>", "K[0][1]", f"skew is not supported, got {float(k[0, 1])!r}")
+            if k[1, 0] != 0.0 or tuple(k[2]) != (0.0, 0.0, 1.0):
+                raise checks.error("<camera>", "K", "expected [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]")
+            intrinsics = (k[0, 0], k[1, 1], k[0, 2], k[1, 2])
+        elif k.shape == (4,):
+            intrinsics = tuple(k)
+        else:
+            raise checks.error("<camera>", "K", f"expected a 3x3 matrix or [fx, fy, cx, cy], got shape {k.shape}")
+        rt = np.asarray(world_to_camera, dtype=np.float64)
+        if rt.shape == (3, 4):
+            rt = np.vstack([rt, [0.0, 0.0, 0.0, 1.0]])
+        if rt.shape != (4, 4):
+            raise checks.error("<camera>", "world_to_camera", f"expected a 4x4 or 3x4 [R | t], got shape {rt.shape}")
+        return opencv_camera(tuple(float(v) for v in intrinsics),
+                             tuple(tuple(float(v) for v in row) for row in rt), near, far)
+
+
+def opencv_camera(intrinsics: tuple[float, float, float, float], world_to_camera: tuple, near: float,
+                  far: float) -> Camera:
+    """The Camera of OpenCV's intrinsics and [R | t] rows, its eye, target and up derived (see Camera)."""
+    rt = np.asarray(world_to_camera, dtype=np.float64)
+    rotation, t = rt[:3, :3], rt[:3, 3]
+    with np.errstate(all="ignore"):   # the checks of R and t come when the camera is validated
+        eye = -rotation.T @ t
+        forward, up = rotation[2], -rotation[1]
+        ahead = max(float(-eye @ forward), 1.0)   # along the axis to the point nearest the origin, if ahead
+        target = eye + ahead * forward
+    return Camera(eye=tuple(float(v) for v in eye), target=tuple(float(v) for v in target),
+                  up=tuple(float(v) for v in up), near=near, far=far, intrinsics=intrinsics,
+                  world_to_camera=world_to_camera)
+
+
+def resized_camera(camera: Camera, old_size: tuple[int, int], new_size: tuple[int, int]) -> Camera:
+    """The camera of a resized image: a fov or orthographic camera is the same (its aspect follows the size);
+    OpenCV intrinsics scale as a resize does, fx' = fx W' / W and cx' = (cx + 0.5) W' / W - 0.5."""
+    if camera.intrinsics is None or old_size == new_size:
+        return camera
+    fx, fy, cx, cy = camera.intrinsics
+    sx, sy = new_size[0] / old_size[0], new_size[1] / old_size[1]
+    return replace(camera, intrinsics=(fx * sx, fy * sy, (cx + 0.5) * sx - 0.5, (cy + 0.5) * sy - 0.5))
 
 
 @dataclass(frozen=True)
@@ -135,7 +201,8 @@ class Scene:
         scene = self
         if size is not None:
             width, height = validate_size(self.name, size)
-            scene = replace(scene, output=replace(scene.output, width=width, height=height))
+            camera = resized_camera(scene.camera, (scene.output.width, scene.output.height), (width, height))
+            scene = replace(scene, output=replace(scene.output, width=width, height=height), camera=camera)
         chosen = {k: v for k, v in shading.items() if v is not None}
         if chosen:
             scene = replace(scene, shading=validate_shading(self.name, {**self.shading.__dict__, **chosen},

@@ -23,13 +23,22 @@ from clshade.errors import SceneError, UsageError
 from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, read_mesh_file
 # the size and [shading] checks live with the Scene, whose with_options() uses them; the file's output and
 # [shading] tables are read with them too, and callers find them here beside the other validators
-from clshade.scene import Camera, Light, Material, Mesh, Output, Scene, Vec3, validate_shading, validate_size
+from clshade.scene import (PROJECTIONS, Camera, Light, Material, Mesh, Output, Scene, Vec3, opencv_camera,
+                           validate_shading, validate_size)
 
 MIN_UP_SINE = 1e-6        # |unit(up) x unit(target - eye)| must be at least this
+MAX_ROTATION_ERROR = 1e-6   # every entry of |R R^T - I| of camera.world_to_camera must be at most this
 
 _TOP_KEYS = ("output", "camera", "shading", "mesh", "light")
 _OUTPUT_KEYS = ("width", "height", "background")
-_CAMERA_KEYS = ("eye", "target", "up", "fov_y", "near", "far")
+# The keys of each [camera] form. OpenCV's is the form of a table with intrinsics or world_to_camera; otherwise
+# `projection` says which. eye, target and up of an OpenCV Camera are derived, so they are no keys of its form.
+_CAMERA_FORMS = {
+    "perspective": ("projection", "eye", "target", "up", "fov_y", "near", "far"),
+    "orthographic": ("projection", "eye", "target", "up", "ortho_height", "near", "far"),
+    "OpenCV": ("intrinsics", "world_to_camera", "near", "far"),
+}
+_CAMERA_KEYS = tuple(dict.fromkeys(key for keys in _CAMERA_FORMS.values() for key in keys))
 _MESH_KEYS = ("path", "vertices", "faces", "vertex_normals", "normals", "fit", "matrix", "material")
 _INLINE_KEYS = ("vertices", "faces", "vertex_normals")
 _MATERIAL_KEYS = ("ka", "kd", "ks", "shininess", "blinn_shininess")
@@ -49,10 +58,22 @@ _SIZE_TEXT = re.compile(r"([0-9]+)[xX]([0-9]+)", re.ASCII)
 
 
 def validate_camera(scene_name: str, camera: Any) -> Camera:
-    """A code-built `Camera` (e.g. for `Renderer.update`) checked by the scene file's rules."""
+    """A code-built `Camera` (e.g. for `Renderer.update`, or from `Camera.from_opencv`) checked by the scene
+    file's rules, as the `[camera]` table of its own form.
+
+    An OpenCV camera's table is its intrinsics, world_to_camera, near and far: its eye, target and up are derived
+    again from them. fov_y, which every Camera has, is left out where the form has none (OpenCV's, orthographic).
+    A `projection` or `ortho_height` its form does not take stays in the table, to be refused (an OpenCV camera
+    that is also orthographic, a perspective one with an ortho_height).
+    """
     if not isinstance(camera, Camera):
         raise read.error(scene_name, "camera", f"expected a Camera, got {read.show(camera)}")
-    return _camera(scene_name, dict(camera.__dict__))
+    if camera.intrinsics is not None or camera.world_to_camera is not None:
+        unused = ("eye", "target", "up", "fov_y") + (("projection",) if camera.projection == "perspective" else ())
+    else:
+        unused = ("fov_y",) if camera.projection == "orthographic" else ()
+    table = {field: value for field, value in camera.__dict__.items() if value is not None and field not in unused}
+    return _camera(scene_name, table)
 
 
 def validate_lights(scene_name: str, lights: Any) -> tuple[Light, ...]:
@@ -138,21 +159,28 @@ def _unit(vector: Sequence[float]) -> np.ndarray:
 
 
 def _camera(name: str, table: dict) -> Camera:
+    """A `[camera]` table of any form; near and far are read alike in all three, eye, target and up alike in the
+    two OpenGL forms."""
     read.check_keys(name, "camera.", table, _CAMERA_KEYS)
+    form = _camera_form(name, table)
+    near, far = _clip_distances(name, table)
+    if form == "OpenCV":
+        return _opencv_camera(name, table, near, far)
     values: dict[str, Any] = {field: read.vec3(name, f"camera.{field}", read.required(name, "camera.", table, field))
                               for field in ("eye", "target")}
     if "up" in table:
         values["up"] = read.vec3(name, "camera.up", table["up"])
-    values.update({field: read.number(name, f"camera.{field}", table[field])
-                   for field in ("fov_y", "near", "far") if field in table})
-    camera = Camera(**values)
+    if form == "orthographic":
+        height = read.number(name, "camera.ortho_height", read.required(name, "camera.", table, "ortho_height"))
+        if not height > 0.0:
+            raise read.error(name, "camera.ortho_height", f"must be > 0, got {read.show(table['ortho_height'])}")
+        values.update(projection=form, ortho_height=height)
+    elif "fov_y" in table:
+        values["fov_y"] = read.number(name, "camera.fov_y", table["fov_y"])
+    camera = Camera(**values, near=near, far=far)
 
     if not 0.0 < camera.fov_y < 180.0:
         raise read.error(name, "camera.fov_y", f"must be in (0, 180) degrees, got {read.show(table['fov_y'])}")
-    if not camera.near > 0.0:
-        raise read.error(name, "camera.near", f"must be > 0, got {read.show(table['near'])}")
-    if not camera.far > camera.near:
-        raise read.error(name, "camera.far", f"must be > camera.near ({camera.near!r}), got {camera.far!r}")
     if camera.eye == camera.target:
         raise read.error(name, "camera.target", "must differ from camera.eye")
     with np.errstate(over="ignore"):   # checked just below
@@ -165,6 +193,66 @@ def _camera(name: str, table: dict) -> Camera:
         raise read.error(name, "camera.up", f"parallel to target - eye "
                                         f"(|unit(up) x unit(target - eye)| = {sine:.3g} < {MIN_UP_SINE:g})")
     return camera
+
+
+def _camera_form(name: str, table: dict) -> str:
+    """Which of the three forms a `[camera]` table is; a key of another form is an error, so that a camera is
+    never half one form and half another (an fov_y beside intrinsics would be silently ignored)."""
+    if "intrinsics" in table or "world_to_camera" in table:
+        form = "OpenCV"
+    else:
+        form = read.choice(name, "camera.projection", table.get("projection", "perspective"), PROJECTIONS)
+    for field in table:
+        if field not in _CAMERA_FORMS[form]:
+            needs = field == "ortho_height" and form == "perspective"
+            hint = '; it needs projection = "orthographic"' if needs else ""
+            raise read.error(name, f"camera.{field}",
+                             f"not a key of the {form} camera form ({', '.join(_CAMERA_FORMS[form])}){hint}")
+    return form
+
+
+def _clip_distances(name: str, table: dict) -> tuple[float, float]:
+    """near and far, the same keys and rules in every camera form."""
+    near, far = (read.number(name, f"camera.{field}", table[field]) if field in table else getattr(Camera, field)
+                 for field in ("near", "far"))
+    if not near > 0.0:
+        raise read.error(name, "camera.near", f"must be > 0, got {read.show(table['near'])}")
+    if not far > near:
+        raise read.error(name, "camera.far", f"must be > camera.near ({near!r}), got {far!r}")
+    return near, far
+
+
+def _opencv_camera(name: str, table: dict, near: float, far: float) -> Camera:
+    """The OpenCV form: both `intrinsics` and `world_to_camera` are needed once either is given."""
+    values = read.array(name, "camera.intrinsics", read.required(name, "camera.", table, "intrinsics"), "4 numbers")
+    if len(values) != 4:
+        raise read.error(name, "camera.intrinsics", f"expected 4 numbers (fx, fy, cx, cy), got {len(values)}")
+    intrinsics = tuple(read.number(name, f"camera.intrinsics[{i}]", value) for i, value in enumerate(values))
+    for i, focal in enumerate(("fx", "fy")):
+        if not intrinsics[i] > 0.0:
+            raise read.error(name, f"camera.intrinsics[{i}]", f"{focal} must be > 0, got {read.show(values[i])}")
+    key = "camera.world_to_camera"
+    rows = _rows4x4(name, key, read.required(name, "camera.", table, "world_to_camera"))
+    if rows[3] != [0.0, 0.0, 0.0, 1.0]:
+        raise read.error(name, key, f"bottom row must be [0, 0, 0, 1], got {rows[3]}")
+    _check_rotation(name, key, np.array(rows)[:3, :3])
+    camera = opencv_camera(intrinsics, tuple(tuple(row) for row in rows), near, far)
+    if not np.isfinite([camera.eye, camera.target]).all():
+        raise read.error(name, key, "the camera centre -R^T t overflows float64")
+    return camera
+
+
+def _check_rotation(name: str, key: str, rotation: np.ndarray) -> None:
+    """R of [R | t] must be a rotation: the view is R itself, and a scale, shear or mirror in it would distort
+    or flip the image that the intrinsics describe."""
+    with np.errstate(all="ignore"):   # huge entries overflow to inf or nan, which the test below refuses
+        deviation = float(np.max(np.abs(rotation @ rotation.T - np.eye(3))))
+    if not deviation <= MAX_ROTATION_ERROR:
+        raise read.error(name, key, f"R (the upper 3x3) is not a rotation "
+                                    f"(|R R^T - I| = {deviation:.3g} > {MAX_ROTATION_ERROR:g})")
+    determinant = float(np.linalg.det(rotation))
+    if not determinant > 0.0:
+        raise read.error(name, key, f"det R = {determinant:.3g}: a reflection, not a rotation")
 
 
 def _light(name: str, index: int, value: Any) -> Light:
@@ -212,6 +300,11 @@ def _material(name: str, key: str, value: Any) -> Material:
 
 def _matrix(name: str, key: str, value: Any) -> np.ndarray:
     """4 rows of 4 numbers, row-major, then the affine and conditioning checks."""
+    return check_matrix(f"{name}: {key}", _rows4x4(name, key, value))
+
+
+def _rows4x4(name: str, key: str, value: Any) -> list[list[float]]:
+    """4 rows of 4 finite numbers (a mesh's matrix, a camera's world_to_camera), each wrong one named."""
     rows = read.array(name, key, value, "4 rows of 4 numbers")
     if len(rows) != 4:
         raise read.error(name, key, f"expected 4 rows of 4 numbers, got {len(rows)} rows")
@@ -221,7 +314,7 @@ def _matrix(name: str, key: str, value: Any) -> np.ndarray:
         if len(items) != 4:
             raise read.error(name, f"{key}[{i}]", f"expected 4 numbers, got {len(items)}")
         matrix_rows.append([read.number(name, f"{key}[{i}][{j}]", item) for j, item in enumerate(items)])
-    return check_matrix(f"{name}: {key}", matrix_rows)
+    return matrix_rows
 
 
 def _rows(name: str, key: str, value: Any) -> list[Vec3]:

@@ -10,7 +10,7 @@ A kernel's arguments are set by the names its source declares, from the frame's 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping, NamedTuple, Optional
+from typing import Callable, Mapping, Optional
 
 import numpy as np
 import pyopencl as cl
@@ -28,7 +28,7 @@ class Stage:
     timing: str                                        # its name in Renderer.stage_times_ms()
     source: str                                        # kernels/ file
     kernel: str
-    options: Callable[[Variant, Optional[str]], list[str]]   # build options, from the variant and debug output
+    options: Callable[[Variant, tuple[str, ...]], list[str]]   # build options, from the variant and what it writes
     work_items: Callable[[np.ndarray, Variant], int]   # from the frame_params_t
     group: int = GROUP
 
@@ -48,27 +48,41 @@ LIGHT_TRIANGLES = Stage("light", "light.cl", "light_triangles", lambda v, _: v.l
 SCAN = Stage("bin", "bin.cl", "scan_tile_counts", lambda v, _: v.bin_options(), lambda p, v: 1, group=1)
 BIN = Stage("bin", "bin.cl", "bin_triangles", lambda v, _: v.bin_options(),
             lambda p, v: int(p["n_tris"]) + int(p["overflow_capacity"]))
-RASTER = Stage("raster+shade", "raster.cl", "rasterize_tiles", lambda v, debug: v.raster_options(debug),
+RASTER = Stage("raster+shade", "raster.cl", "rasterize_tiles", lambda v, writes: v.raster_options(writes),
                lambda p, v: int(p["n_tiles"]), RASTER_GROUP)
 ZEROED_BEFORE_SETUP = ("counts", "tile_counts")   # what setup counts into
 
 
-def stages_of(variant: Variant) -> list[Stage]:
-    """The launches of a frame drawn with `variant`, in order."""
-    return [TRANSFORM, *([LIGHT_VERTICES] if variant.method == "gouraud" else []), SETUP,
-            *([LIGHT_TRIANGLES] if variant.method == "flat" else []), SCAN, BIN, RASTER]
+def stages_of(variant: Variant, writes: tuple[str, ...] = ("color",)) -> list[Stage]:
+    """The launches of a frame drawn with `variant` that writes these outputs, in order: lighting only for a
+    colour."""
+    lit = "color" in writes
+    return [TRANSFORM, *([LIGHT_VERTICES] if lit and variant.method == "gouraud" else []), SETUP,
+            *([LIGHT_TRIANGLES] if lit and variant.method == "flat" else []), SCAN, BIN, RASTER]
 
 
 # one command of a frame: its stage's timing name (None: not timed) and what enqueues it
 Step = tuple[Optional[str], Callable[[cl.CommandQueue], cl.Event]]
 
 
-class Plan(NamedTuple):
-    """A frame's commands up to the readback, their kernels' arguments set once, and the image they draw."""
+@dataclass(eq=False)
+class Plan:
+    """A frame's commands up to the readback, their kernels' arguments set once (but `frame`, set again for each
+    view), and the images they draw."""
     steps: list[Step]
     image: cl.Buffer
+    planes: cl.Buffer          # the per-pixel outputs but colour (clshade.outputs)
     row_pitch: int
-    generation: int   # the buffers' generation it was made with
+    generation: int            # the buffers' generation it was made with
+    kernels: list[cl.Kernel]   # each takes the frame_params_t first
+    frame: np.ndarray          # the frame_params_t they have
+    view: int = 0              # the Renderer's count of camera moves when `frame` was set
+
+    def set_frame(self, frame: np.ndarray, view: int) -> None:
+        """Another frame_params_t (a moved camera's view axis) for every kernel of the plan."""
+        for kernel in self.kernels:
+            kernel.set_arg(0, frame)
+        self.frame, self.view = frame, view
 
 
 def _bound_kernel(device: ComputeDevice, stage: Stage, options: list[str], values: Mapping[str, object]) -> cl.Kernel:
@@ -90,15 +104,18 @@ def _fill(buffer: cl.Buffer) -> Callable[[cl.CommandQueue], cl.Event]:
     return lambda queue: cl.enqueue_fill_buffer(queue, buffer, np.int32(0), 0, buffer.size)
 
 
-def make_plan(device: ComputeDevice, variant: Variant, debug_output: Optional[str], frame: np.ndarray,
-              buffers: Mapping[str, cl.Buffer], image: cl.Buffer, generation: int) -> Plan:
-    """The plan of a frame drawn with `variant` into `image` (a colour image, or debug_output's int image), with
-    `frame` its frame_params_t."""
-    values = {**buffers, "frame": frame, "image": image}
+def make_plan(device: ComputeDevice, variant: Variant, writes: tuple[str, ...], frame: np.ndarray,
+              buffers: Mapping[str, cl.Buffer], image: cl.Buffer, planes: cl.Buffer, generation: int) -> Plan:
+    """The plan of a frame drawn with `variant` that writes the outputs `writes` (clshade.outputs, or
+    COVERAGE_COUNT) into `image` (the colour, or the coverage's int image) and `planes` (the other outputs),
+    with `frame` its frame_params_t."""
+    values = {**buffers, "frame": frame, "image": image, "planes": planes}
     steps: list[Step] = []
-    for stage in stages_of(variant):
+    kernels = []
+    for stage in stages_of(variant, writes):
         if stage is SETUP:
             steps += [(None, _fill(buffers[name])) for name in ZEROED_BEFORE_SETUP]
-        kernel = _bound_kernel(device, stage, stage.options(variant, debug_output), values)
+        kernel = _bound_kernel(device, stage, stage.options(variant, writes), values)
+        kernels.append(kernel)
         steps.append((stage.timing, _launch(kernel, stage.work_items(frame, variant), stage.group)))
-    return Plan(steps, image, int(frame["row_pitch"]), generation)
+    return Plan(steps, image, planes, int(frame["row_pitch"]), generation, kernels, frame)

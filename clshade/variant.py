@@ -14,7 +14,11 @@ from typing import Optional
 from clshade.constants import (MAX_SPECIALIZED_EXPONENTS, MAX_SPECIALIZED_LIGHTS, MAX_SQUARING_EXPONENT, TILE_H,
                                 TILE_W)
 from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
+from clshade.outputs import plane_layout
 from clshade.scene import Scene, Shading
+
+# what a debug frame writes instead of outputs: each pixel's count of covering screen triangles (no depth test)
+COVERAGE_COUNT = ("coverage_count",)
 
 
 @dataclass(frozen=True)
@@ -34,11 +38,13 @@ class Variant:
     integer_exponents: bool = False              # specialized: integers, more of them than that: a loop
     specular: bool = True                        # False: no ks or I_s is above 0, specular compiled out
     ambient: bool = True                         # False: no ambient light, ambient term compiled out
+    orthographic: bool = False                   # the camera's v is one vector (its eye is at infinity)
 
     @classmethod
     def of(cls, scene: Scene, shading: Shading, output: str) -> "Variant":
         base = cls(shading.method, shading.model, shading.cull, shading.precision, shading.math,
-                   shading.renormalize, shading.kernels, output)
+                   shading.renormalize, shading.kernels, output,
+                   orthographic=scene.camera.projection == "orthographic")
         direct = [light for light in scene.lights if light.type != "ambient"]
         if shading.kernels != "specialized" or len(direct) > MAX_SPECIALIZED_LIGHTS:
             return base
@@ -77,6 +83,8 @@ class Variant:
             options.append("-DNO_SPECULAR")
         if not self.ambient:
             options.append("-DNO_AMBIENT")
+        if self.orthographic:
+            options.append("-DORTHOGRAPHIC")
         return options
 
     def transform_options(self) -> list[str]:
@@ -99,12 +107,18 @@ class Variant:
     def bin_options(self) -> list[str]:
         return self._common() + self._tiles()
 
-    def raster_options(self, debug_output: Optional[str] = None) -> list[str]:
-        """The raster stage's, which shades each tile's pixels; debug_output ("TRIANGLE_IDS" or
-        "COVERAGE_COUNT"): an int image of that instead of colours."""
-        if debug_output is not None:
-            return self.bin_options() + [f"-D{debug_output}"]
-        return self.bin_options() + self.shade_options()
+    def raster_options(self, writes: tuple[str, ...] = ("color",)) -> list[str]:
+        """The raster stage's, which writes each tile's pixels: the outputs `writes` names (clshade.outputs), the
+        colour shaded, or COVERAGE_COUNT's int image."""
+        if writes == COVERAGE_COUNT:
+            return self.bin_options() + ["-DCOVERAGE_COUNT"]
+        options = self.bin_options()
+        if "color" in writes:
+            options += ["-DOUTPUT_COLOR", *self.shade_options()]
+        options += [f"-DOUTPUT_{name.upper()}={plane}" for name, plane in plane_layout(writes).items()]
+        if "normal" in writes and self.method == "flat":
+            options.append("-DFACE_NORMALS")
+        return options
 
     @property
     def shade_lanes(self) -> int:

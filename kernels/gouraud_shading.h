@@ -20,7 +20,8 @@ vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, rea
         float4 lit = in->lit_colors[vertex[v]];
         c[v] = lit.w > 0.0f ? uniform3(lit)
                             : clamp3(illuminate(uniform3(in->vertices[vertex[v]].position),
-                                                uniform3(in->tri_normals[t]), &s, in->lights, in->n_lights), 0, 1);
+                                                uniform3(in->tri_normals[t]), &s, in->lights, in->n_lights,
+                                                in->view_axis), 0, 1);
     }
     barycentrics_lanes b = {b0, b1, b2};
     return blend3(c[0], c[1], c[2], &b);

@@ -67,10 +67,11 @@ int point_index(const points_t *p, int k)
 
 /* Lights the points, clamps, and stores their colours, w = 1 where lit. */
 void light_points(const points_t *p, __global const material_t *materials, __global const light_t *lights,
-                  int n_lights, __global float4 *colors)
+                  const frame_params_t *frame, __global float4 *colors)
 {
     surface_lanes s = lane_surfaces(p->material, materials);
-    vec3_lanes color = clamp3(illuminate(load3(p->position), load3(p->normal), &s, lights, n_lights), 0, 1);
+    vec3_lanes lit = illuminate(load3(p->position), load3(p->normal), &s, lights, frame->n_lights, frame->view_axis);
+    vec3_lanes color = clamp3(lit, 0, 1);
     real r[LANES], g[LANES], b[LANES];
     STORE_LANES(color.x, r);
     STORE_LANES(color.y, g);
@@ -99,7 +100,7 @@ __kernel void light_vertices(frame_params_t frame,
         p.material[k] = vertex_mesh[v];
         p.lit[k] = vertex.normal.w > 0.0f;
     }
-    light_points(&p, materials, lights, frame.n_lights, lit_colors);
+    light_points(&p, materials, lights, &frame, lit_colors);
 }
 
 /* Flat shading: each drawn triangle lit once, at its centroid with its face normal. */
@@ -129,5 +130,5 @@ __kernel void light_triangles(frame_params_t frame,
         put3(tri_normals[t], k, p.normal);
         p.material[k] = f.w;
     }
-    light_points(&p, materials, lights, frame.n_lights, lit_colors);
+    light_points(&p, materials, lights, &frame, lit_colors);
 }

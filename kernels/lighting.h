@@ -14,7 +14,8 @@
  *   SPEC_INTEGER            every material's exponent is an integer, of more than 4: repeated squaring over
  *                           each one's bits
  *   NO_SPECULAR             every ks (or every light's I_s) is 0: no specular code
- *   NO_AMBIENT              the scene has no ambient light: no ambient term */
+ *   NO_AMBIENT              the scene has no ambient light: no ambient term
+ *   ORTHOGRAPHIC            the camera's eye is at infinity: v is the same at every point, -view_axis */
 #ifndef CLSHADE_LIGHTING_H
 #define CLSHADE_LIGHTING_H
 
@@ -138,16 +139,19 @@ vec3_lanes halfway(vec3_lanes l, vec3_lanes v)
     return add3(l, v);
 }
 
-/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. */
+/* Colour at the eye-relative points p (the eye is the origin) with unit normals n, before clamping. view_axis:
+ * the unit direction the camera looks along (frame_params_t's), which only an orthographic camera's v reads. */
 ILLUMINATE_INLINING vec3_lanes illuminate(vec3_lanes p, vec3_lanes n, const surface_lanes *s,
-                                          __global const light_t *lights, int n_lights)
+                                          __global const light_t *lights, int n_lights, float4 view_axis)
 {
 #ifdef NO_AMBIENT
     vec3_lanes color = splat3(0);
 #else
     vec3_lanes color = s->ambient;
 #endif
-#ifndef NO_SPECULAR
+#if !defined(NO_SPECULAR) && defined(ORTHOGRAPHIC)
+    vec3_lanes v = uniform3(-view_axis);
+#elif !defined(NO_SPECULAR)
     real_lanes dist_eye = length3(p);
     /* a point at the eye has no view direction: take the normal's, the direction of a mirror highlight */
     vec3_lanes v = select3(n, div3(p, -dist_eye), dist_eye > 0);

@@ -40,11 +40,8 @@ ALWAYS_INLINE void phong_shading(const tile_t *tile, int r, int c, int_lanes tri
             s = select_surface(s, uniform_surface(&in->materials[f.w]), run);
         }
         __global const shading_vertex_t *v0 = &in->vertices[f.x], *v1 = &in->vertices[f.y], *v2 = &in->vertices[f.z];
-        float4 n[3] = {v0->normal, v1->normal, v2->normal};
-        float4 face_n = in->tri_normals[t];
-        /* a vertex without a normal (w = 0) takes the face normal of the triangle being drawn */
-        for (int v = 0; v < 3; ++v)
-            n[v] = n[v].w > 0.0f ? n[v] : face_n;
+        float4 face_n = in->tri_normals[t], n[3];
+        vertex_normals(in, f, face_n, n);
         vec3_lanes p = blend3(uniform3(v0->position), uniform3(v1->position), uniform3(v2->position), &b);
         position = select3(position, p, run);
         normal = select3(normal, blend3(uniform3(n[0]), uniform3(n[1]), uniform3(n[2]), &b), run);
@@ -57,7 +54,8 @@ ALWAYS_INLINE void phong_shading(const tile_t *tile, int r, int c, int_lanes tri
     normal = div3(normal, n_len);
 #endif
     normal = select3(normal, face_normal, no_direction);
-    *color = select3(*color, illuminate(position, normal, &s, in->lights, in->n_lights), drawn);
+    *color = select3(*color, illuminate(position, normal, &s, in->lights, in->n_lights, in->view_axis),
+                     drawn);
 }
 
 #define METHOD_SHADING phong_shading

@@ -1,20 +1,25 @@
 /* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
- * into the tile's visibility buffer (tile.h), which stage 5 (shade.h) then colours, each pixel once, or
- * debug_output.h writes out.
+ * into the tile's visibility buffer (tile.h), which stage 5 (shade.h) then colours, each pixel once, and
+ * outputs.h writes the per-pixel outputs of (or debug_output.h its coverage counts).
  * One work-item per tile, its visibility buffer in private memory: tiles run in parallel and none writes
  * another's pixels, and nothing of the buffer goes through global memory. A triangle is walked only over the
  * tile rows and columns its bounding box spans, eight pixels of a row at a time in vector lanes, so that a CPU
  * compiler maps them to SIMD instructions.
- * Build options: TILE_W (a multiple of 8), TILE_H, plus shade.h's; or TRIANGLE_IDS or COVERAGE_COUNT (see
- * debug_output.h). */
+ * Build options: TILE_W (a multiple of 8), TILE_H; OUTPUT_COLOR and shade.h's, outputs.h's; or COVERAGE_COUNT
+ * (debug_output.h). */
 #include "hints.h"
 #include "masks.h"
 #include "raster_tri.h"
 #include "tile.h"
-#if defined(TRIANGLE_IDS) || defined(COVERAGE_COUNT)
+#if defined(COVERAGE_COUNT)
 #include "debug_output.h"
 #else
+#ifdef OUTPUT_COLOR
 #include "shade.h"
+#else
+typedef uchar channel;   /* no colour image: its argument is a placeholder */
+#endif
+#include "outputs.h"
 #endif
 
 /* A tile row is walked in chunks of 8 lanes: 16-wide vectors in function arguments break PyPI's PoCL 3.0. */
@@ -245,7 +250,8 @@ __kernel void rasterize_tiles(frame_params_t frame,
                               __global const float4 *lit_colors,
                               __global const material_t *materials,
                               __global const light_t *lights,
-                              __global channel *image)        /* packed RGB, or the debug output */
+                              __global channel *image,        /* packed RGB, or the debug output */
+                              __global int *planes)           /* the per-pixel outputs (outputs.h) */
 {
     int tile_index = get_global_id(0);
     if (tile_index >= frame.n_tiles)
@@ -281,7 +287,17 @@ __kernel void rasterize_tiles(frame_params_t frame,
             draw_triangle(&tile, &t, slot, piece_barys, x_first, y_first, x_last, y_last, frame.region_size);
     }
 
+#ifdef COVERAGE_COUNT
+    write_coverage(&tile, x_first, y_first, x_last, y_last, frame.row_pitch, image);
+#else
     shading_inputs_t in = {faces, vertices, tri_normals, lit_colors, materials, lights, frame.n_lights,
-                           frame.row_pitch, frame.background};
-    write_tile(&tile, x_first, y_first, x_last, y_last, &in, image);
+                           frame.row_pitch, frame.background, frame.view_axis, frame.eye_high, frame.eye_low,
+                           frame.region_size};
+#ifdef OUTPUT_COLOR
+    write_colors(&tile, x_first, y_first, x_last, y_last, &in, image);
+#endif
+#ifdef PER_PIXEL_OUTPUTS
+    write_outputs(&tile, x_first, y_first, x_last, y_last, &in, planes);
+#endif
+#endif
 }

@@ -48,7 +48,7 @@ SHADE_PIXELS_INLINING void shade_pixels(const tile_t *tile, int r, int c, const 
 
 /* The tile's pixels [x_first, x_last] x [y_first, y_last] of the image, shaded; whole runs of LANES pixels,
  * which past the image's right edge fall in the row's padding. */
-ALWAYS_INLINE void write_tile(const tile_t *tile, int x_first, int y_first, int x_last, int y_last,
+ALWAYS_INLINE void write_colors(const tile_t *tile, int x_first, int y_first, int x_last, int y_last,
                               const shading_inputs_t *in, __global channel *image)
 {
     for (int row = y_first; row <= y_last; ++row)

@@ -1,10 +1,14 @@
 /* A tile's visibility buffer: what the raster stage keeps of the nearest fragment at each pixel, in the
- * work-item's private memory, and what the shading (or a debug output) then reads, each pixel once.
- * INTERPOLATES: the shading blends the vertices' values (Gouraud, Phong), so the buffer keeps barycentrics. */
+ * work-item's private memory, and what the shading, the per-pixel outputs (outputs.h) or the debug output then
+ * read, each pixel once.
+ * INTERPOLATES: the frame blends the vertices' values (Gouraud and Phong colours; the depth, position,
+ * barycentrics and interpolated normal outputs), so the buffer keeps barycentrics; flat colours, triangle and
+ * mesh ids and masks need none. */
 #ifndef CLSHADE_TILE_H
 #define CLSHADE_TILE_H
 
-#if !defined(TRIANGLE_IDS) && !defined(COVERAGE_COUNT) && !defined(METHOD_FLAT)
+#if (defined(OUTPUT_COLOR) && !defined(METHOD_FLAT)) || defined(OUTPUT_DEPTH) || defined(OUTPUT_POSITION) || \
+    defined(OUTPUT_BARYCENTRICS) || (defined(OUTPUT_NORMAL) && !defined(FACE_NORMALS))
 #define INTERPOLATES
 #endif
 

@@ -27,6 +27,10 @@ typedef struct {
     int n_lights;             /* direct lights (the ambient ones are folded into material_t) */
     int row_pitch;            /* px: the image's row length, a colour image's padded to whole LANES pixels */
     float4 background;        /* linear RGB */
+    float4 view_axis;         /* the unit world direction the camera looks along: a depth is a point's offset
+                               * from the eye along it, and an orthographic camera's v is its opposite */
+    float4 eye_high, eye_low; /* the eye's world position as float32 and what that leaves of the float64 one:
+                               * a world position output is its eye-relative point plus both */
 } frame_params_t;
 
 /* What a frame counts on the device: zeroed before setup and read back by the host with the image. A count past

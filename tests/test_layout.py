@@ -9,8 +9,9 @@ import pytest
 
 from clshade import layout
 from clshade.device import ComputeDevice, kernel_arguments, kernel_source
+from clshade.outputs import OUTPUTS
 from clshade.stages import RASTER, stages_of
-from clshade.variant import Variant
+from clshade.variant import COVERAGE_COUNT, Variant
 from scenes import torus_scene
 
 # a build that succeeds with a log is no failure (Intel's compiler logs its vectorizer's remarks)
@@ -60,7 +61,7 @@ def test_the_argument_names_read_from_the_source_are_the_compilers(device, sourc
     runtime keeps no argument info in a binary it takes from its own cache (Intel's), so the build is made
     unique."""
     stages = {stage.kernel: stage for stage in STAGES if stage.source == source}
-    options = next(iter(stages.values())).options(VARIANT, None)
+    options = next(iter(stages.values())).options(VARIANT, ("color",))
     compute = ComputeDevice(device)
     program = cl.Program(compute.context, kernel_source(source)).build(
         options + ["-cl-kernel-arg-info", f"-DCLSHADE_UNCACHED={uuid.uuid4().int % 2**62}"])
@@ -68,11 +69,12 @@ def test_the_argument_names_read_from_the_source_are_the_compilers(device, sourc
         built = cl.Kernel(program, kernel)
         names = tuple(built.get_arg_info(i, cl.kernel_arg_info.NAME) for i in range(built.num_args))
         assert names == kernel_arguments(source, kernel)
-        assert len(names) <= 12   # what each stage passes beyond its frame_params_t is a buffer
+        # beyond its frame_params_t a stage passes buffers: at most the raster stage's ten inputs and two outputs
+        assert len(names) <= 13
 
 
-def test_debug_outputs_take_the_colour_images_arguments(device):
+@pytest.mark.parametrize("writes", [COVERAGE_COUNT, ("triangle_id",), ("depth", "mask"), OUTPUTS[1:], OUTPUTS])
+def test_every_set_of_outputs_takes_the_colour_frames_arguments(device, writes):
     compute = ComputeDevice(device)
-    for debug_output in ("TRIANGLE_IDS", "COVERAGE_COUNT"):
-        built = cl.Kernel(compute.program(RASTER.source, RASTER.options(VARIANT, debug_output)), RASTER.kernel)
-        assert built.num_args == len(kernel_arguments(RASTER.source, RASTER.kernel))
+    built = cl.Kernel(compute.program(RASTER.source, RASTER.options(VARIANT, writes)), RASTER.kernel)
+    assert built.num_args == len(kernel_arguments(RASTER.source, RASTER.kernel))

@@ -1,6 +1,7 @@
 """Every kernel runs clean under Oclgrind, an OpenCL simulator that reports out-of-bounds accesses and data
 races: a small scene (with near-plane clipping and the overflow of clipped pieces) drawn by each stage and each
-method, in a subprocess, so that a report or a crash of the simulator fails the test and nothing else."""
+method, with every per-pixel output, and an orthographic view, in a subprocess, so that a report or a crash of
+the simulator fails the test and nothing else."""
 import os
 import re
 import subprocess
@@ -15,7 +16,8 @@ SIMULATORS = [info for info in list_devices() if info.is_simulator]
 DRAW = """
 import sys
 import numpy as np
-from clshade import Renderer
+from dataclasses import replace
+from clshade import OUTPUTS, Renderer
 from clshade.meshes import make_mesh
 from clshade.procedural import torus, plane
 from tests.scenes import THREE_LIGHTS, scene_of
@@ -25,6 +27,10 @@ scene = scene_of([ring, floor], THREE_LIGHTS, width=20, height=14, eye=(0.0, 0.2
 renderer = Renderer(scene, device=sys.argv[1])
 for method in ("flat", "gouraud", "phong"):
     image = renderer.render(method=method, dtype=np.uint8, cull="back", kernels=sys.argv[2])
+    frame = renderer.render(method=method, outputs=OUTPUTS, kernels=sys.argv[2])
+    assert frame["mask"].any() and not frame["mask"].all()
+renderer.update(camera=replace(scene.camera, projection="orthographic", ortho_height=3.0))
+renderer.render(method="phong", kernels=sys.argv[2])
 assert renderer.coverage_counts().max() >= 1
 print("drawn", int(image.sum()))
 """

@@ -1,48 +1,13 @@
-"""The reference renderer's camera and scene preparation: GLU matrices, every triangle to eye-relative world
-space in float64, normals by the inverse transpose, clip coordinates."""
+"""The reference renderer's scene preparation: every triangle to eye-relative world space in float64, normals by
+the inverse transpose, view depths and clip coordinates through the camera's own matrices (camera.py)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from clshade.reference.camera import _View, camera_view
 from clshade.scene import Material, Scene
-
-
-# --------------------------------------------------------------------------------------------------------
-# Camera
-
-
-def look_at(eye, target, up) -> np.ndarray:
-    """gluLookAt(eye, target, up) as a (4, 4) float64 matrix (column vectors: p_eye = V p_world)."""
-    eye = np.asarray(eye, dtype=np.float64)
-    rotation = look_at_rotation(eye, target, up)
-    view = np.eye(4)
-    view[:3, :3] = rotation
-    view[:3, 3] = -rotation @ eye
-    return view
-
-
-def look_at_rotation(eye, target, up) -> np.ndarray:
-    """The (3, 3) rotation of gluLookAt: rows s, u, -f. Applied to eye-relative points (p - eye)."""
-    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
-    f = target - eye
-    f = f / np.linalg.norm(f)
-    s = np.cross(f, up)
-    s = s / np.linalg.norm(s)
-    u = np.cross(s, f)
-    return np.array([s, u, -f])
-
-
-def perspective(fov_y: float, aspect: float, near: float, far: float) -> np.ndarray:
-    """gluPerspective(fov_y degrees, aspect, near, far) as a (4, 4) float64 matrix (eye -> clip space)."""
-    f = 1.0 / np.tan(np.radians(fov_y) / 2.0)
-    return np.array([
-        [f / aspect, 0.0, 0.0, 0.0],
-        [0.0, f, 0.0, 0.0],
-        [0.0, 0.0, (far + near) / (near - far), 2.0 * far * near / (near - far)],
-        [0.0, 0.0, -1.0, 0.0],
-    ])
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -55,15 +20,19 @@ class _Triangles:
 
     positions: (T, 3, 3) world positions relative to the eye; normals: (T, 3, 3) world vertex normals, unit,
     with "no direction" already replaced by the face normal; face_normals: (T, 3) world, unit or zero
-    (degenerate); clip: (T, 3, 4) clip coordinates; material: (T,) index into `materials`.
+    (degenerate); depths: (T, 3) each vertex's distance from the eye along the viewing axis (eye-space -z,
+    OpenCV's Xc.z); clip: (T, 3, 4) clip coordinates; material: (T,) index into `materials`, which is the
+    index of the triangle's mesh; view: the camera's `_View`.
     """
 
     positions: np.ndarray
     normals: np.ndarray
     face_normals: np.ndarray
+    depths: np.ndarray
     clip: np.ndarray
     material: np.ndarray
     materials: tuple[Material, ...]
+    view: _View
 
 
 def _normalize_rows(vectors: np.ndarray) -> np.ndarray:
@@ -73,12 +42,10 @@ def _normalize_rows(vectors: np.ndarray) -> np.ndarray:
 
 
 def _prepare(scene: Scene) -> _Triangles:
-    """Transform every mesh to eye-relative world space and clip space (float64)."""
+    """Transform every mesh to eye-relative world space, view space and clip space (float64), for any of the
+    camera forms (perspective, orthographic, OpenCV): all of them relative to `camera.eye`."""
     eye = np.asarray(scene.camera.eye, dtype=np.float64)
-    cam = scene.camera
-    width, height = scene.output.width, scene.output.height
-    view_rotation = look_at_rotation(cam.eye, cam.target, cam.up)
-    projection = perspective(cam.fov_y, width / height, cam.near, cam.far)
+    view = camera_view(scene.camera, scene.output.width, scene.output.height)
 
     positions, normals, face_normals, materials_idx = [], [], [], []
     for index, mesh in enumerate(scene.meshes):
@@ -101,14 +68,16 @@ def _prepare(scene: Scene) -> _Triangles:
         materials_idx.append(np.full(len(faces), index, dtype=np.int64))
 
     positions = np.concatenate(positions) if positions else np.zeros((0, 3, 3))
-    eye_space = positions @ view_rotation.T                         # eye-relative, so no translation
+    eye_space = positions @ view.rotation.T                         # eye-relative, so no translation
     homogeneous = np.concatenate([eye_space, np.ones(eye_space.shape[:-1] + (1,))], axis=-1)
-    clip = homogeneous @ projection.T
+    clip = homogeneous @ view.projection.T
     return _Triangles(
         positions=positions,
         normals=np.concatenate(normals) if normals else np.zeros((0, 3, 3)),
         face_normals=np.concatenate(face_normals) if face_normals else np.zeros((0, 3)),
+        depths=view.depth_sign * eye_space[..., 2],
         clip=clip,
         material=np.concatenate(materials_idx) if materials_idx else np.zeros(0, dtype=np.int64),
         materials=tuple(mesh.material for mesh in scene.meshes),
+        view=view,
     )
