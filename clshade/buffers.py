@@ -138,11 +138,6 @@ class DeviceBuffers:
         placeholder where a frame writes none). Like image(), it leaves the generation as it is."""
         if count not in self._planes:
             width, height = self.region
-            nbytes = count * _PER_PLANE * width * height
-            have = self.device.info.device.global_mem_size
-            if nbytes > have // 2:
-                raise DeviceError(f"{self.where}: these outputs need {nbytes / 2**20:.0f} MiB of device memory "
-                                  f"for their {count} planes, {self.device.info.name} has {have / 2**20:.0f} MiB: "
-                                  f"ask for fewer outputs or a smaller image")
-            self._planes[count] = self._new(nbytes, MF.READ_WRITE)
+            # _new() refuses, with a message, what the device cannot allocate at once
+            self._planes[count] = self._new(count * _PER_PLANE * width * height, MF.READ_WRITE)
         return self._planes[count]

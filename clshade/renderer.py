@@ -61,10 +61,11 @@ class Renderer:
         self._plans: dict[tuple[Variant, tuple[str, ...]], Plan] = {}
         self._view = 0   # camera moves so far
         # Views iter_views enqueues before it collects the first of them. A CPU runtime's threads fill every core
-        # while a frame runs, so there the host's work for the next view competes with the kernels instead of
-        # overlapping them: one view ahead was 4 % slower than none on 2 cores (docs/outputs.md).
+        # while a frame runs, so there the host's work for the next view would compete with the kernels instead of
+        # overlapping them (measured in docs/outputs.md).
         self.views_ahead = 0 if self.device.info.is_cpu else 1
-        self._upload_view_and_lights()
+        self.buffers.write("xforms", pack_xforms(self.scene, self._centres))
+        self._upload_lights()
 
     def update(self, *, camera: Optional[Camera] = None, lights: Optional[Sequence[Light]] = None) -> None:
         """Moves the camera and/or replaces the lights; meshes and programs stay."""
@@ -87,10 +88,6 @@ class Renderer:
         self.buffers.write("xforms", xforms, blocking=blocking)
         self.buffers.write("lights", lights, blocking=blocking)   # their positions are eye-relative
         return [xforms, lights]
-
-    def _upload_view_and_lights(self) -> None:
-        self.buffers.write("xforms", pack_xforms(self.scene, self._centres))
-        self._upload_lights()
 
     def _upload_lights(self) -> None:
         lights = pack_lights(self.scene)
@@ -224,8 +221,9 @@ class Renderer:
         return plan
 
     def _output_shape(self, name: str) -> tuple[int, ...]:
-        return (self.height, self.width, 3) if name == "color" else (self.height, self.width, *(
-            (PLANES[name][0],) if PLANES[name][0] > 1 else ()))
+        """An output's (or the coverage counts') array shape for this Renderer's region."""
+        components = 3 if name == "color" else PLANES[name][0] if name in PLANES else 1
+        return (self.height, self.width, components) if components > 1 else (self.height, self.width)
 
     def _draw(self, variant: Variant, writes: tuple[str, ...]) -> dict[str, np.ndarray]:
         """A frame drawn now: the clipped-triangle overflow and the tile lists are sized by their last frame's
@@ -247,8 +245,8 @@ class Renderer:
         try:
             with _device_errors(self):
                 for index, camera in enumerate(cameras):
-                    # a write that does not block is what lets a view go ahead; PoCL runs a frame after one
-                    # 7 % slower than after a blocking write, so views that do not go ahead block
+                    # a write that does not block is what lets a view go ahead, and only that: PoCL runs the
+                    # frame after it slower than after a blocking one (docs/performance.md)
                     keep = self._set_camera(camera, blocking=self.views_ahead == 0)
                     variant = self.variant(**{"dtype": np.float32, **options})
                     job = self._enqueue_frame(variant, writes, keep,
@@ -286,10 +284,9 @@ class Renderer:
         images = {}
         if writes == COVERAGE_COUNT or "color" in writes:
             name = writes[0]
-            images[name] = self._read_image(plan, np.empty(self._output_shape("color")[:2 if writes == COVERAGE_COUNT
-                                                                                     else 3],
-                                                           dtype=_image_dtype(variant, writes))
-                                            if color is None else color)
+            if color is None:
+                color = np.empty(self._output_shape(name), dtype=_image_dtype(variant, writes))
+            images[name] = self._read_image(plan, color)
         planes = None
         if plane_count(writes):
             planes = np.empty(plane_count(writes) * self.width * self.height, dtype=np.int32)
