@@ -1,6 +1,6 @@
 """What a variant's kernel builds cost: a first process with PoCL's disk cache cold, a second process with it
-warm, and in one process a second Renderer with its own context (PoCL's disk cache) or sharing the first's
-ComputeDevice (clshade's in-memory cache: no build at all).
+warm, and in one process a second Renderer (the process's programs for the device, clshade's in-memory cache:
+no build at all). bench/cold_start.py measures a scanned mesh's first frames, split into builds and launches.
 
     python bench/build_cache.py [--size 640x480] [--device N]
 
@@ -22,8 +22,6 @@ CHILD = r"""
 import json, sys, time
 import numpy as np
 import clshade
-from clshade.device import ComputeDevice
-from clshade.device_choice import choose_device
 size = tuple(int(v) for v in sys.argv[1].split("x"))
 scene = clshade.default_scene(*size)
 start = time.perf_counter()
@@ -31,15 +29,10 @@ first = clshade.Renderer(scene, device=sys.argv[2] or None)
 first.render(dtype=np.uint8)
 first_ms = (time.perf_counter() - start) * 1e3
 start = time.perf_counter()
-own = clshade.Renderer(scene, device=first.device.info)
-own.render(dtype=np.uint8)
-own_ms = (time.perf_counter() - start) * 1e3
-start = time.perf_counter()
-shared = clshade.Renderer(scene, device=first.device)
-shared.render(dtype=np.uint8)
-shared_ms = (time.perf_counter() - start) * 1e3
-print(json.dumps({"first": first_ms, "own_context": own_ms, "shared_device": shared_ms,
-                  "device": first.device.info.label}))
+second = clshade.Renderer(scene, device=first.device.info)
+second.render(dtype=np.uint8)
+second_ms = (time.perf_counter() - start) * 1e3
+print(json.dumps({"first": first_ms, "second": second_ms, "device": first.device.info.label}))
 """
 
 
@@ -63,9 +56,8 @@ def main() -> None:
     print(f"{'':34}{'first process':>15}{'second process':>16}")
     print(f"{'first Renderer (PoCL cache)':34}{cold['first']:>15.0f}{warm['first']:>16.0f}"
           f"   <- cold, then warm disk cache")
-    print(f"{'second Renderer, own context':34}{cold['own_context']:>15.0f}{warm['own_context']:>16.0f}")
-    print(f"{'second Renderer, shared device':34}{cold['shared_device']:>15.0f}{warm['shared_device']:>16.0f}"
-          f"   <- in-memory kernels")
+    print(f"{'second Renderer in the process':34}{cold['second']:>15.0f}{warm['second']:>16.0f}"
+          f"   <- in-memory programs")
 
 
 if __name__ == "__main__":

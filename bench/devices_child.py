@@ -20,6 +20,7 @@ import numpy as np
 import clshade
 from clshade.device import ComputeDevice, list_devices
 from clshade.scene import METHODS
+from clshade.stages import stages_of
 from clshade.timing import frame_times_ms, warm_up
 from devices import make_scene
 
@@ -81,11 +82,8 @@ class Worker:
         decisions: dict[str, str] = {}
         for method in METHODS:
             variant = self.renderer.variant(method=method, dtype=np.uint8)
-            programs = [("transform.cl", variant.transform_options()), ("setup.cl", variant.setup_options()),
-                        ("bin.cl", variant.bin_options()), ("raster.cl", variant.raster_options())]
-            if method != "phong":
-                programs.append(("light.cl", variant.light_options()))
-            for file_name, options in programs:
+            for file_name, options in sorted({(stage.source, tuple(stage.options(variant, ("color",))))
+                                              for stage in stages_of(variant)}):
                 program = self.renderer.device.program(file_name, options)   # built already: no new build
                 log = program.get_build_info(self.info.device, cl.program_build_info.LOG)
                 for kernel, decision in re.findall(r'Kernel "(\w+)" was ([^\n]+)', log):

@@ -1,9 +1,10 @@
-"""The `clshade` command: render, compare, info. User mistakes print one line on stderr and exit 2."""
+"""The `clshade` command: render, compare, info, warm. User mistakes print one line on stderr and exit 2."""
 from __future__ import annotations
 
 import argparse
 import logging
 import sys
+import time
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -63,6 +64,13 @@ def _parser() -> argparse.ArgumentParser:
     info = commands.add_parser("info", help="OpenCL platforms and devices, and the one chosen")
     info.add_argument("--device", help="show which device this name selects")
     info.add_argument("--probe", action="store_true", help="measure every device's probe frame again")
+
+    warm = commands.add_parser("warm", help="build the kernels of every method and model of these scenes (or the "
+                               "built-in scene) ahead of time, into the OpenCL runtimes' caches (for CI images)")
+    warm.add_argument("scenes", nargs="*", type=Path, metavar="SCENE", help="scene TOML files")
+    warm.add_argument("--size", metavar="WxH", help="replace the scenes' output size (their kernels are the same at "
+                      "every size)")
+    warm.add_argument("--device", help="OpenCL device index or name part, or `all` (every device but simulators)")
     return parser
 
 
@@ -166,6 +174,27 @@ def _info(args: argparse.Namespace) -> None:
           f"--device N|NAME or the environment variable {DEVICE_ENV}=N|NAME")
 
 
+def _warm(args: argparse.Namespace) -> None:
+    from clshade.default_scene import default_scene
+    from clshade.device import list_devices
+    from clshade.device_choice import choose_device
+    from clshade.scenefile import load_scene, parse_size
+    from clshade.warm import warm
+
+    # every file is read and checked before anything is built
+    scenes = [load_scene(path) for path in args.scenes] or [default_scene()]
+    if args.size is not None:
+        scenes = [scene.with_options(size=parse_size(args.size)) for scene in scenes]
+    devices = ([info for info in list_devices() if not info.is_simulator] if args.device == "all"
+               else [choose_device(args.device)])
+    start, count = time.perf_counter(), 0
+    for warmed in warm(scenes, devices):
+        print(warmed, flush=True)
+        count += 1
+    print(f"warm: {count} variants of {len(scenes)} scene(s) on {len(devices)} device(s) in "
+          f"{time.perf_counter() - start:.1f} s")
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     # --min-ssim says what it chose on clshade's logger; other libraries' loggers stay as they are
@@ -177,7 +206,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # mesh-loading warnings (unused materials, colours) are one line each, without source location
     warnings.formatwarning = lambda message, category, *rest: f"warning: {message}\n"
     try:
-        {"render": _render, "compare": _compare, "info": _info}[args.command](args)
+        {"render": _render, "compare": _compare, "info": _info, "warm": _warm}[args.command](args)
     except ClshadeError as error:
         print(error, file=sys.stderr)
         return EXIT_USAGE

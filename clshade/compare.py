@@ -1,10 +1,12 @@
-"""Image comparison: SSIM (scikit-image), PSNR and the largest absolute difference."""
+"""Image comparison: SSIM (scikit-image), PSNR and the largest absolute difference.
+
+scikit-image is imported where an image is compared: its import (SciPy's among it) takes about 0.4 s, which a
+process that only renders never needs."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from skimage.metrics import peak_signal_noise_ratio, structural_similarity
 
 from clshade.errors import UsageError
 
@@ -33,6 +35,8 @@ def as_unit_float(image: np.ndarray) -> np.ndarray:
 
 def compare(a: np.ndarray, b: np.ndarray) -> Comparison:
     """SSIM, PSNR and max absolute error between two (H, W, 3) images (float in [0, 1], or uint8)."""
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
     a, b = as_unit_float(a), as_unit_float(b)
     if a.shape != b.shape:
         raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")

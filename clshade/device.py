@@ -103,39 +103,65 @@ _COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.DOTALL)
 
 
 def kernel_arguments(file_name: str, kernel_name: str) -> tuple[str, ...]:
-    """The names of a kernel's parameters, in order, as its source declares them: the host binds arguments by
-    these names (clshade.stages). Read from the source rather than asked of the runtime, because building with
-    -cl-kernel-arg-info slows some of PoCL's kernels (tests/test_layout.py holds the two to agree)."""
-    return _declared_arguments(kernel_dir() / file_name, kernel_name)
+    """The names of a kernel's parameters, in order, as the program's source declares them: the host binds
+    arguments by these names (clshade.stages). Read from the source rather than asked of the runtime, because
+    building with -cl-kernel-arg-info slows some of PoCL's kernels (tests/test_layout.py holds the two to
+    agree)."""
+    return _declared_arguments(kernel_dir(), file_name, kernel_name)
 
 
 @functools.lru_cache(maxsize=None)
-def _declared_arguments(path: Path, kernel_name: str) -> tuple[str, ...]:
-    text = _COMMENT.sub(" ", path.read_text())
+def _declared_arguments(folder: Path, file_name: str, kernel_name: str) -> tuple[str, ...]:
+    # folder, kernel_dir(), keys the cache only: the program's whole text, #includes inlined, is searched
+    text = _COMMENT.sub(" ", kernel_source(file_name))
     match = re.search(r"__kernel\s+void\s+" + re.escape(kernel_name) + r"\s*\(([^)]*)\)", text)
     if match is None:
-        raise DeviceError(f"{path.name}: no kernel {kernel_name}")
+        raise DeviceError(f"{file_name}: no kernel {kernel_name}")
     return tuple(re.findall(r"(\w+)\s*$", parameter.strip())[0] for parameter in match.group(1).split(","))
 
 
+class _SharedDevice:
+    """One device's context and cache of built programs, shared by every ComputeDevice of that device in this
+    process: a program built for one Renderer serves the next without a build (on PoCL, a build found in its
+    disk cache still costs a tenth of a second or more). One lock makes the cache safe for renderers in several
+    threads."""
+
+    def __init__(self, info: DeviceInfo):
+        self.context = cl.Context([info.device])
+        self.programs: OrderedDict[tuple[str, tuple[str, ...]], cl.Program] = OrderedDict()
+        self.lock = threading.Lock()
+
+
+_SHARED: dict[int, _SharedDevice] = {}
+_SHARED_LOCK = threading.Lock()
+
+
+def _shared(info: DeviceInfo) -> _SharedDevice:
+    with _SHARED_LOCK:
+        key = info.device.int_ptr
+        if key not in _SHARED:
+            _SHARED[key] = _SharedDevice(info)
+        return _SHARED[key]
+
+
 class ComputeDevice:
-    """One device's context, in-order queue and cache of built programs.
+    """One device's in-order queue, over the process's context and cache of built programs for that device.
 
     The cache holds the programs themselves: a kernel made from a program whose last host reference has gone
     is valid by the specification, but `clRetainProgram` on it (pyopencl's `kernel.program`) is not, and Intel's
     runtime refuses it (INVALID_PROGRAM) where PoCL tolerates it. Renderers make their own kernels from these
-    programs. One lock makes the cache safe for renderers in several threads sharing this object.
+    programs. Each ComputeDevice has its own queue, so that one renderer's wait is not another's.
     """
 
     def __init__(self, info: DeviceInfo, *, profile: bool = False):
         self.info = info
         self.profile = profile   # profiling events on the queue, for per-stage times (benchmarks)
-        self.context = cl.Context([info.device])
+        shared = _shared(info)
+        self.context = shared.context
         properties = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
         self.queue = cl.CommandQueue(self.context, properties=properties)
-        self._programs: OrderedDict[tuple[str, tuple[str, ...]], cl.Program] = OrderedDict()
-        self._lock = threading.Lock()
-        self.builds = 0   # programs compiled by this device object, for tests and benchmarks
+        self._programs, self._lock = shared.programs, shared.lock
+        self.builds = 0   # programs compiled through this device object, for tests and benchmarks
 
     def program(self, file_name: str, options: Sequence[str]) -> cl.Program:
         """One source built with one set of options (the least recently used go)."""

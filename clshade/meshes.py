@@ -3,19 +3,24 @@
 Everything here works in float64. Errors are `SceneError`s whose message starts with a caller-given prefix
 (`where`), so the scene loader can name the scene file and key (`scene.toml: mesh[0]`) and code-built scenes can
 name the mesh.
+
+trimesh (and SciPy with it) is imported only where a file is read: its import takes about half a second, which a
+scene of inline or generated meshes, such as the built-in one, never needs.
 """
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import NamedTuple, Optional
+from typing import TYPE_CHECKING, NamedTuple, Optional
 
 import numpy as np
-import trimesh
 from numpy.typing import ArrayLike
 
 from clshade.errors import SceneError
 from clshade.scene import Material, Mesh
+
+if TYPE_CHECKING:
+    import trimesh
 
 NORMALS = ("vertex", "face", "file")
 
@@ -252,6 +257,7 @@ def _file_normals(geometry: trimesh.Trimesh) -> Optional[np.ndarray]:
 
 def _unused_visuals(geometry: trimesh.Trimesh) -> set[str]:
     """Names of the appearance data a geometry carries that clshade does not use."""
+    import trimesh
     visual = geometry.visual
     if isinstance(visual, trimesh.visual.TextureVisuals):
         return {"textures or materials"}
@@ -268,6 +274,7 @@ def _instances_in_file_order(scene: trimesh.Scene, file_type: str) -> list[tuple
     So instances are ordered by their geometry's place in the file, then by node in file order.
     Geometry without triangles (points, lines, an empty mesh) is left out.
     """
+    import trimesh
     geometry_names = list(scene.geometry)
     if file_type == "obj":
         geometry_names.reverse()
@@ -282,6 +289,7 @@ def _instances_in_file_order(scene: trimesh.Scene, file_type: str) -> list[tuple
 
 def _load_trimesh_scene(path: Path, file_type: str, where: str) -> trimesh.Scene:
     """The file as a trimesh.Scene, loaded without any processing that would alter its geometry."""
+    import trimesh
     if file_type not in trimesh.available_formats():
         raise SceneError(f"{where}: not a mesh file type trimesh reads (.{file_type})")
     if path.is_dir():
@@ -313,6 +321,7 @@ def read_mesh_file(path: Path, where: str, *, with_normals: bool) -> MeshArrays:
     and materials are not used: one warning says so. where: message prefix, e.g.
     "scene.toml: mesh[0].path: bunny.obj".
     """
+    import trimesh
     file_type = trimesh.util.split_extension(path.name).lower()
     scene = _load_trimesh_scene(path, file_type, where)
     instances = _instances_in_file_order(scene, file_type)

@@ -38,15 +38,17 @@ def _lane_groups(n: int, variant: Variant) -> int:
     return -(-n // variant.shade_lanes)
 
 
-TRANSFORM = Stage("transform", "transform.cl", "transform_vertices", lambda v, _: v.transform_options(),
+TRANSFORM = Stage("transform", "geometry.cl", "transform_vertices", lambda v, _: v.geometry_options(),
                   lambda p, v: int(p["n_vertices"]))
 LIGHT_VERTICES = Stage("light", "light.cl", "light_vertices", lambda v, _: v.light_options(),
                        lambda p, v: _lane_groups(int(p["n_vertices"]), v))
-SETUP = Stage("setup", "setup.cl", "setup_triangles", lambda v, _: v.setup_options(), lambda p, v: int(p["n_tris"]))
+SETUP = Stage("setup", "geometry.cl", "setup_triangles", lambda v, _: v.geometry_options(),
+              lambda p, v: int(p["n_tris"]))
 LIGHT_TRIANGLES = Stage("light", "light.cl", "light_triangles", lambda v, _: v.light_options(),
                         lambda p, v: _lane_groups(int(p["n_tris"]), v))
-SCAN = Stage("bin", "bin.cl", "scan_tile_counts", lambda v, _: v.bin_options(), lambda p, v: 1, group=1)
-BIN = Stage("bin", "bin.cl", "bin_triangles", lambda v, _: v.bin_options(),
+SCAN = Stage("bin", "geometry.cl", "scan_tile_counts", lambda v, _: v.geometry_options(), lambda p, v: 1,
+             group=1)
+BIN = Stage("bin", "geometry.cl", "bin_triangles", lambda v, _: v.geometry_options(),
             lambda p, v: int(p["n_tris"]) + int(p["overflow_capacity"]))
 RASTER = Stage("raster+shade", "raster.cl", "rasterize_tiles", lambda v, writes: v.raster_options(writes),
                lambda p, v: int(p["n_tiles"]), RASTER_GROUP)

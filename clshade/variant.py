@@ -87,10 +87,8 @@ class Variant:
             options.append("-DORTHOGRAPHIC")
         return options
 
-    def transform_options(self) -> list[str]:
-        return self._common()
-
-    def setup_options(self) -> list[str]:
+    def geometry_options(self) -> list[str]:
+        """geometry.cl's: the transform, setup and binning stages."""
         options = self._common()
         if self.cull == "back":
             options.append("-DCULL_BACK")
@@ -104,15 +102,12 @@ class Variant:
     def _tiles() -> list[str]:
         return [f"-DTILE_W={TILE_W}", f"-DTILE_H={TILE_H}"]
 
-    def bin_options(self) -> list[str]:
-        return self._common() + self._tiles()
-
     def raster_options(self, writes: tuple[str, ...] = ("color",)) -> list[str]:
         """The raster stage's, which writes each tile's pixels: the outputs `writes` names (clshade.outputs), the
         colour shaded, or COVERAGE_COUNT's int image."""
+        options = self._common() + self._tiles()
         if writes == COVERAGE_COUNT:
-            return self.bin_options() + ["-DCOVERAGE_COUNT"]
-        options = self.bin_options()
+            return options + ["-DCOVERAGE_COUNT"]
         if "color" in writes:
             options += ["-DOUTPUT_COLOR", *self.shade_options()]
         options += [f"-DOUTPUT_{name.upper()}={plane}" for name, plane in plane_layout(writes).items()]

@@ -1,9 +1,10 @@
 """Renderers in threads, and a Renderer over hundreds of updates (issue 19).
 
-Two Renderers of different scenes draw at once in two threads, with separate ComputeDevices and with one shared
-(its context, in-order queue and built programs serve both: each Renderer makes its own kernel objects from the
-shared programs and sets their arguments itself, so what the threads share is the queue, which OpenCL makes safe
-to enqueue to from several threads, and ComputeDevice's program cache). Every frame a thread draws must be the
+Two Renderers of different scenes draw at once in two threads, with separate ComputeDevices (a queue each) and with
+one shared (its in-order queue serves both). Either way they share the process's context and built programs for the
+device: each Renderer makes its own kernel objects from the shared programs and sets their arguments itself, so
+what the threads share is the program cache and, in the second case, the queue, which OpenCL makes safe to enqueue
+to from several threads. Every frame a thread draws must be the
 bits its Renderer drew alone, before the threads started, for the same camera and output. Where two renderers
 set the arguments of one shared kernel object instead, the process crashes in the shared case
 (malloc_consolidate(): invalid chunk size).

@@ -9,6 +9,7 @@ from clshade import Renderer, SceneError
 from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.scene import Camera, Light, Material
+from clshade.stages import stages_of
 from tests.matching import assert_matches_reference
 from tests.scenes import THREE_LIGHTS, scene_of, torus_scene
 
@@ -65,15 +66,25 @@ def test_frames_of_every_variant_interleaved_with_updates_are_a_fresh_renderers(
 
 
 def test_new_kinds_of_light_rebuild_only_the_specialized_kernels(device):
+    # The programs a frame needs are its stages' (source, options); a build happens where the process has not
+    # built one of them yet (ComputeDevice.builds counts those, across renderers), so what is asked here is
+    # whether the programs change: for the specialized kernels and for them alone.
     scene = torus_scene(32)
     one_light = [Light("directional", direction=(0.0, 1.0, 0.0))]
     for kernels, rebuilds in (("specialized", True), ("generic", False)):
         renderer = Renderer(scene, device=device, kernels=kernels)
-        renderer.render()
-        builds = renderer.device.builds
+        before = programs_of(renderer)
+        image = renderer.render()
         renderer.update(lights=one_light)
-        renderer.render()
-        assert (renderer.device.builds > builds) == rebuilds, kernels
+        assert (programs_of(renderer) != before) == rebuilds, kernels
+        assert not np.array_equal(renderer.render(), image)
+        assert programs_of(renderer) <= set(renderer.device._programs), kernels
+
+
+def programs_of(renderer: Renderer) -> set:
+    """The (source, options) of the programs a colour frame of the renderer's scene needs."""
+    variant = renderer.variant()
+    return {(stage.source, tuple(stage.options(variant, ("color",)))) for stage in stages_of(variant)}
 
 
 def test_a_repeated_option_is_checked_by_its_value_and_type(device):

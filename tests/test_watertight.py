@@ -12,6 +12,7 @@ from clshade.device import ComputeDevice
 from clshade.meshes import make_mesh
 from clshade.procedural import grid_faces, uv_sphere
 from clshade.reference import coverage_reference, rasterize_reference
+from tests.extremes import near_an_edge
 from tests.scenes import scene_of
 
 # a camera at z = 3 with fov 60 sees |y| < tan(30 deg) * 3 = 1.73 of the z = 0 plane, |x| < 1.73 * aspect
@@ -94,7 +95,16 @@ def test_random_convex_hulls_cover_once_with_culling(device, seed, n_points):
     scene = scene_of([mesh], width=40, height=32, eye=(0.3, 0.4, 4.0), cull="back")
     coverage = counts(scene, device)
     assert coverage.max() == 1
-    np.testing.assert_array_equal(coverage, coverage_reference(scene))
+    # The reference's coverage, but on the silhouette: there a pixel centre can lie closer to an edge than float32's
+    # rounding of a vertex (the kernels transform in float32, the reference in float64), and a vertex that lands
+    # on half a grid unit snaps either way (seed 161, 35 points: a centre 0.0013 px from an edge, at one pixel).
+    # Inside the silhouette every edge is shared by two front faces that snap its vertices alike.
+    # A few such pixels, not a shifted silhouette: those flip a large share of the band along it.
+    reference = coverage_reference(scene)
+    band = near_an_edge(reference, 1)
+    differ = np.argwhere((coverage != reference) & ~band)
+    assert len(differ) == 0, f"coverage differs from the reference inside the silhouette at {differ.tolist()}"
+    assert np.count_nonzero(coverage != reference) <= 0.02 * np.count_nonzero(band), "the silhouette moved"
 
 
 def test_a_floor_crossing_the_near_plane_stays_watertight(device):
