@@ -88,12 +88,12 @@ class WorkerProcess:
     def __init__(self, args: argparse.Namespace, info: DeviceInfo, log_folder: Path):
         self.info = info
         self.log = open(log_folder / f"worker-{info.index}.log", "w")
-        # pyopencl's binary cache off: every program is built from source, so that its build log holds the
-        # compiler's remarks (a program loaded from a cached binary has none)
+        # pyopencl's binary cache and clshade's off: every program is built from source, so that its build log
+        # holds the compiler's remarks (a program loaded from a cached binary has none)
         self.process = subprocess.Popen(
             [sys.executable, str(CHILD), "--worker", str(info.index), *child_scene_args(args)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log, text=True,
-            env={**os.environ, "PYOPENCL_NO_CACHE": "1"})
+            env={**os.environ, "PYOPENCL_NO_CACHE": "1", "CLSHADE_CACHE_DIR": ""})
         self.failed: Optional[str] = None
 
     def read(self) -> dict:
@@ -141,7 +141,7 @@ def first_frames(args: argparse.Namespace, devices: list[DeviceInfo], failures: 
             return None
         return json.loads(done.stdout.strip().splitlines()[-1])
 
-    base = {key: value for key, value in os.environ.items() if key != "PYOPENCL_NO_CACHE"}
+    base = {key: value for key, value in os.environ.items() if key not in ("PYOPENCL_NO_CACHE", "CLSHADE_CACHE_DIR")}
     runs: dict[int, dict[str, list]] = {info.index: {"cold": [], "warm": [], "pyopencl": []} for info in devices}
     for _ in range(args.first_runs):
         with tempfile.TemporaryDirectory() as folder:

@@ -14,6 +14,7 @@ from typing import Sequence
 
 import pyopencl as cl
 
+from clshade import binaries
 from clshade.constants import PROGRAM_CACHE_SIZE
 from clshade.errors import DeviceError
 
@@ -120,6 +121,9 @@ def _declared_arguments(folder: Path, file_name: str, kernel_name: str) -> tuple
     return tuple(re.findall(r"(\w+)\s*$", parameter.strip())[0] for parameter in match.group(1).split(","))
 
 
+ProgramKey = tuple[str, tuple[str, ...]]   # (source file, build options)
+
+
 class _SharedDevice:
     """One device's context and cache of built programs, shared by every ComputeDevice of that device in this
     process: a program built for one Renderer serves the next without a build (on PoCL, a build found in its
@@ -128,7 +132,8 @@ class _SharedDevice:
 
     def __init__(self, info: DeviceInfo):
         self.context = cl.Context([info.device])
-        self.programs: OrderedDict[tuple[str, tuple[str, ...]], cl.Program] = OrderedDict()
+        self.programs: OrderedDict[ProgramKey, cl.Program] = OrderedDict()
+        self.built: dict[ProgramKey, Path] = {}   # built from source here: each one's binary file, not kept yet
         self.lock = threading.Lock()
 
 
@@ -160,28 +165,54 @@ class ComputeDevice:
         self.context = shared.context
         properties = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
         self.queue = cl.CommandQueue(self.context, properties=properties)
-        self._programs, self._lock = shared.programs, shared.lock
-        self.builds = 0   # programs compiled through this device object, for tests and benchmarks
+        self._programs, self._built, self._lock = shared.programs, shared.built, shared.lock
+        self.builds = 0   # programs compiled from source through this device object, for tests and benchmarks
 
     def program(self, file_name: str, options: Sequence[str]) -> cl.Program:
-        """One source built with one set of options (the least recently used go)."""
+        """One source built with one set of options (the least recently used go): this process's, else the
+        binary clshade kept (clshade.binaries), else built from source."""
         key = (file_name, tuple(options))
         with self._lock:
             if key in self._programs:
                 self._programs.move_to_end(key)
                 return self._programs[key]
+        source = kernel_source(file_name)
+        # a simulator's binaries are not what a device runs: it builds from source
+        path = None if self.info.is_simulator else binaries.binary_path(self.info.device, source, key[1])
+        program = binaries.load(self.context, self.info.device, path, key[1]) if path else None
+        built = program is None
+        if built:
+            program = self._build(file_name, source, key[1])
+        with self._lock:
+            self._programs[key] = program
+            if built and path is not None:
+                self._built[key] = path
+            if len(self._programs) > PROGRAM_CACHE_SIZE:
+                evicted, _ = self._programs.popitem(last=False)
+                self._built.pop(evicted, None)
+        return program
+
+    def _build(self, file_name: str, source: str, options: tuple[str, ...]) -> cl.Program:
         try:
             with warnings.catch_warnings():
                 # a build that succeeds with a log is no failure: Intel's compiler logs its vectorizer's remarks
                 # for every kernel (read them with program.get_build_info(device, BUILD_LOG))
                 warnings.simplefilter("ignore", cl.CompilerWarning)
-                program = cl.Program(self.context, kernel_source(file_name)).build(options=list(key[1]))
+                program = cl.Program(self.context, source).build(options=list(options))
         except cl.RuntimeError as error:
             raise DeviceError(f"{file_name}: build failed on {self.info.label} with {' '.join(options)}:\n"
                               f"{error}") from None
         with self._lock:
             self.builds += 1
-            self._programs[key] = program
-            if len(self._programs) > PROGRAM_CACHE_SIZE:
-                self._programs.popitem(last=False)
         return program
+
+    def keep_binaries(self) -> None:
+        """Keeps the binaries (clshade.binaries) of the programs this process built from source and still holds,
+        with what their kernels' launches compiled so far. Slow: PoCL compiles every kernel of a program again to
+        make its binary (0.3-0.6 s a program), so `clshade warm` keeps them, after its frames, and a frame never
+        does."""
+        with self._lock:
+            kept = [(self._programs[key], path) for key, path in self._built.items() if key in self._programs]
+            self._built.clear()
+        for program, path in kept:
+            binaries.keep(program, path)

@@ -1,7 +1,7 @@
 """Kernels built ahead of time (`clshade warm`): a CI image, or a job's first step, draws one frame of each variant
-a later process will ask for, so that the OpenCL runtimes' own caches hold every program and every kernel's
-compiled work-group function, and that process's first frame builds nothing. docs/performance.md, "Cold start",
-says which caches those are and how a CI job keeps them.
+a later process will ask for, then keeps the programs' binaries in clshade's cache (clshade.binaries), so that
+a later process's first frame builds nothing, even where the runtimes' own caches are empty. docs/performance.md,
+"Cold start", says how a CI job keeps the cache.
 """
 from __future__ import annotations
 
@@ -35,7 +35,9 @@ class Warmed:
 def warm(scenes: Sequence[Union[Scene, str, Path]], devices: Sequence[DeviceInfo], *,
          methods: Sequence[str] = METHODS, models: Sequence[str] = MODELS) -> Iterator[Warmed]:
     """Draws one frame of every method x model x image type of each scene on each device, each scene's other
-    shading options as its file gives them, and yields each one's time as it is done."""
+    shading options as its file gives them, and yields each one's time as it is done; after each scene's frames
+    on a device, keeps the binaries of the programs they built (a scene's variants are fewer than the programs
+    the process holds per device, PROGRAM_CACHE_SIZE)."""
     for info in devices:
         device = ComputeDevice(info)
         for scene in scenes:
@@ -47,3 +49,4 @@ def warm(scenes: Sequence[Union[Scene, str, Path]], devices: Sequence[DeviceInfo
                         renderer.render(method=method, model=model, dtype=dtype)
                         yield Warmed(renderer.scene.name, info.label, method, model, np.dtype(dtype).name,
                                      time.perf_counter() - start)
+            device.keep_binaries()
