@@ -175,6 +175,7 @@ def _info(args: argparse.Namespace) -> None:
 
 
 def _warm(args: argparse.Namespace) -> None:
+    from clshade.binaries import CACHE_ENV, cache_dir
     from clshade.default_scene import default_scene
     from clshade.device import list_devices
     from clshade.device_choice import choose_device
@@ -191,8 +192,10 @@ def _warm(args: argparse.Namespace) -> None:
     for warmed in warm(scenes, devices):
         print(warmed, flush=True)
         count += 1
+    folder = cache_dir()
     print(f"warm: {count} variants of {len(scenes)} scene(s) on {len(devices)} device(s) in "
-          f"{time.perf_counter() - start:.1f} s")
+          f"{time.perf_counter() - start:.1f} s; " + (f"binaries kept in {folder}" if folder else
+                                                      f"no binaries kept ({CACHE_ENV} is empty)"))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
