@@ -1,4 +1,4 @@
-"""The `clshade` command: render, compare, info, warm. User mistakes print one line on stderr and exit 2."""
+"""The `clshade` command: render, compare, info, batch, warm. User mistakes print one line on stderr and exit 2."""
 from __future__ import annotations
 
 import argparse
@@ -43,16 +43,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="write one labelled picture of the --outputs (plus the colour when -o or --npy "
                              "renders it), to look at. --npz and --sheet need --outputs: for the colour alone "
                              "give --outputs color")
-    render.add_argument("--method", choices=METHODS)
-    render.add_argument("--model", choices=MODELS)
-    render.add_argument("--size", metavar="WxH", help="replace the output size, e.g. 1920x1080")
-    render.add_argument("--cull", choices=CULLS)
-    render.add_argument("--precision", choices=PRECISIONS)
-    render.add_argument("--math", choices=MATHS)
-    render.add_argument("--renormalize", action=argparse.BooleanOptionalAction, default=None,
-                        help="renormalize interpolated normals per fragment (Phong shading)")
-    render.add_argument("--kernels", choices=KERNELS)
-    render.add_argument("--device", help="OpenCL device index or name part (see `clshade info`)")
+    _add_shading_options(render)
     render.add_argument("--min-ssim", type=float, metavar="S",
                         help="choose the fastest variant whose SSIM against the accurate image meets S on this "
                              "scene (instead of --method/--precision/--math/--renormalize/--kernels)")
@@ -65,6 +56,25 @@ def _parser() -> argparse.ArgumentParser:
     info.add_argument("--device", help="show which device this name selects")
     info.add_argument("--probe", action="store_true", help="measure every device's probe frame again")
 
+    batch = commands.add_parser("batch", help="render many views of a scene into a folder, resumable, on this "
+                                "machine or a Dask cluster (docs/distributed.md)")
+    batch.add_argument("scene", nargs="?", type=Path, help="scene TOML file; omitted: the built-in scene")
+    batch.add_argument("--out", type=Path, required=True, metavar="DIR",
+                       help="where view_NNNNN.png (and .npz) and manifest.jsonl go")
+    views = batch.add_mutually_exclusive_group(required=True)
+    views.add_argument("--orbit", type=int, metavar="N", help="N views about the scene camera's target (view 0: "
+                       "the scene's own camera)")
+    views.add_argument("--views", type=Path, metavar="VIEWS.json", help="a JSON list of camera tables")
+    batch.add_argument("--outputs", type=_output_names, metavar="NAMES",
+                       help="per-pixel outputs to write to each view's .npz, a comma list")
+    _add_shading_options(batch)
+    batch.add_argument("--shard", metavar="I/N", help="only the views whose index is I modulo N (job arrays)")
+    cluster = batch.add_mutually_exclusive_group()
+    cluster.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler's address: the views go to its "
+                         "workers as tasks")
+    cluster.add_argument("--workers", type=int, metavar="N", help="a Dask LocalCluster of N worker processes here")
+    batch.add_argument("--quiet", action="store_true", help="no progress bar")
+
     warm = commands.add_parser("warm", help="build the kernels of every method and model of these scenes (or the "
                                "built-in scene) ahead of time, into the OpenCL runtimes' caches (for CI images)")
     warm.add_argument("scenes", nargs="*", type=Path, metavar="SCENE", help="scene TOML files")
@@ -72,6 +82,19 @@ def _parser() -> argparse.ArgumentParser:
                       "every size)")
     warm.add_argument("--device", help="OpenCL device index or name part, or `all` (every device but simulators)")
     return parser
+
+
+def _add_shading_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--method", choices=METHODS)
+    parser.add_argument("--model", choices=MODELS)
+    parser.add_argument("--size", metavar="WxH", help="replace the output size, e.g. 1920x1080")
+    parser.add_argument("--cull", choices=CULLS)
+    parser.add_argument("--precision", choices=PRECISIONS)
+    parser.add_argument("--math", choices=MATHS)
+    parser.add_argument("--renormalize", action=argparse.BooleanOptionalAction, default=None,
+                        help="renormalize interpolated normals per fragment (Phong shading)")
+    parser.add_argument("--kernels", choices=KERNELS)
+    parser.add_argument("--device", help="OpenCL device index or name part (see `clshade info`)")
 
 
 def _output_names(text: str) -> tuple[str, ...]:
@@ -174,6 +197,40 @@ def _info(args: argparse.Namespace) -> None:
           f"--device N|NAME or the environment variable {DEVICE_ENV}=N|NAME")
 
 
+def _batch(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from clshade import batch
+    from clshade.default_scene import default_scene
+    from clshade.scenefile import load_scene, parse_size
+    from clshade.views import orbit
+
+    # everything is read and checked here, before a cluster is asked for or a task is sent
+    scene = default_scene() if args.scene is None else load_scene(args.scene)
+    options = {name: getattr(args, name) for name in ("method", "model", "cull", "precision", "math",
+                                                      "renormalize", "kernels") if getattr(args, name) is not None}
+    if args.size is not None:
+        options["size"] = parse_size(args.size)
+    scene = scene.with_options(**options)
+    cameras = orbit(scene.camera, args.orbit) if args.orbit is not None else batch.load_views(args.views)
+    shard = batch.parse_shard(args.shard) if args.shard else (0, 1)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: expected at least 1, got {args.workers}")
+    client = batch.connect(args.scheduler, args.workers) if args.scheduler or args.workers else None
+    try:
+        todo = sum(1 for index in range(len(cameras)) if index % shard[1] == shard[0])
+        with tqdm(total=todo, unit="view", disable=args.quiet or not sys.stderr.isatty()) as bar:
+            summary = batch.run(scene, cameras, args.out, outputs=args.outputs, client=client, shard=shard,
+                                device=args.device, on_view=lambda entry: bar.update())
+    finally:
+        if client is not None:
+            client.close()
+    print(summary)
+    for error in summary.errors:
+        print(f"batch: {error}", file=sys.stderr)
+    return 1 if summary.failed else 0
+
+
 def _warm(args: argparse.Namespace) -> None:
     from clshade.binaries import CACHE_ENV, cache_dir
     from clshade.default_scene import default_scene
@@ -209,11 +266,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # mesh-loading warnings (unused materials, colours) are one line each, without source location
     warnings.formatwarning = lambda message, category, *rest: f"warning: {message}\n"
     try:
-        {"render": _render, "compare": _compare, "info": _info, "warm": _warm}[args.command](args)
+        status = {"render": _render, "compare": _compare, "info": _info, "batch": _batch,
+                  "warm": _warm}[args.command](args)
     except ClshadeError as error:
         print(error, file=sys.stderr)
         return EXIT_USAGE
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

@@ -154,6 +154,14 @@ def _output(name: str, table: dict) -> Output:
     return Output(width, height, background)
 
 
+def camera_from_table(name: str, table: Any) -> Camera:
+    """A camera given as a `[camera]` table of any of its forms (a views file's entry, say); name: the prefix
+    of its error messages."""
+    if not isinstance(table, dict):
+        raise read.error(name, "camera", f"expected a table, got {read.show(table)}")
+    return _camera(name, table)
+
+
 def _unit(vector: Sequence[float]) -> np.ndarray:
     return normalize_rows(np.array([vector], dtype=np.float64))[0]
 
