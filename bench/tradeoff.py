@@ -1,6 +1,7 @@
 """Speed against accuracy: every shading variant of each scene, timed and compared with the accurate image.
 
     python bench/tradeoff.py [SCENE.toml ...] [--out DIR] [--size 384x384] [--frames 10] [--device N]
+                             [--scheduler ADDRESS]
 
 Without SCENE it draws the built-in scenes (DEFAULT_SCENES): a uv-sphere with a sharp highlight between vertices
 at three tessellations, a torus knot (Blinn-Phong) and a bumpy height field at a grazing angle. A variant is one
@@ -102,23 +103,53 @@ def load_case(name: str) -> Case:
     return DEFAULT_SCENES[name]() if name in DEFAULT_SCENES else Case(Path(name).stem, clshade.load_scene(name))
 
 
-def measure(case: Case, frames: int, device: Optional[str]) -> tuple[list[dict], dict, str]:
-    """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label."""
-    renderer = clshade.Renderer(case.scene, device=device)
+_renderers: dict[tuple[int, Optional[str]], tuple[Scene, clshade.Renderer]] = {}   # this process's (a worker's)
+
+
+def _renderer(scene: Scene, device: Optional[str]) -> clshade.Renderer:
+    """The process's Renderer of the scene, warmed up once; the scene held, so that its id stays its own."""
+    if (id(scene), device) not in _renderers:
+        renderer = clshade.Renderer(scene, device=device)
+        warm_up(lambda: renderer.render(dtype=np.uint8))     # once per scene; then each variant's first frame
+        _renderers.clear()
+        _renderers[id(scene), device] = (scene, renderer)
+    return _renderers[id(scene), device][1]
+
+
+def has_fp64(scene: Scene, device: Optional[str]) -> bool:
+    return _renderer(scene, device).device.info.has_fp64
+
+
+def cell(scene: Scene, variant: dict, frames: int, device: Optional[str]) -> tuple[float, np.ndarray, str]:
+    """One (scene, variant) cell, where it runs (here, or a Dask worker: then its frames all on that worker): the
+    median ms, the float32 image, the device's label."""
+    renderer = _renderer(scene, device)
+    ms = median_frame_ms(renderer, frames, warm_up_s=0.0, **variant)  # a frame to build the kernels, then the median
+    return ms, renderer.render(dtype=np.float32, **variant), renderer.device.info.label
+
+
+def measure(case: Case, frames: int, device: Optional[str], client=None) -> tuple[list[dict], dict, str]:
+    """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label. With
+    client (a dask.distributed Client), each cell is a task, timed on its worker."""
     reference = render_reference(case.scene, method="phong", renormalize=True)     # once: it is slow
     exact = exact_sphere(case.scene, *case.sphere) if case.sphere else None
     rows, images = [], {"reference": reference}
-    warm_up(lambda: renderer.render(dtype=np.uint8))     # once per scene; then each variant's first frame
-    for v in variants(renderer.device.info.has_fp64):
-        ms = median_frame_ms(renderer, frames, warm_up_s=0.0, **v)  # a frame to build the kernels, then the median
-        image = renderer.render(dtype=np.float32, **v)
+    if client is None:
+        chosen = variants(has_fp64(case.scene, device))
+        cells = [cell(case.scene, v, frames, device) for v in chosen]
+    else:
+        scene = client.scatter(case.scene, broadcast=True)   # the scene travels to each worker once
+        chosen = variants(client.submit(has_fp64, scene, device, pure=False).result())
+        cells = client.gather([client.submit(cell, scene, v, frames, device, pure=False) for v in chosen])
+    device_label = cells[0][2]
+    for v, (ms, image, _) in zip(chosen, cells):
         c = clshade.compare(image, reference)
         rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": ms, "ssim": c.ssim,
                      "psnr": c.psnr, "max_abs": c.max_abs,
                      "ssim_exact": None if exact is None else clshade.compare(image, exact).ssim})
         if {**BASELINE, "method": v["method"]} == v:
             images[v["method"]] = image
-    return rows, images, renderer.device.info.label
+    return rows, images, device_label
 
 
 def pareto(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -261,16 +292,17 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
 
 
 def run(scenes: Sequence[str], size: tuple[int, int], frames: int, out_dir: Path | str,
-        device: Optional[str] = None) -> list[dict]:
-    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files.
-    Returns the CSV's rows as dicts (ssim_exact None where no exact image applies)."""
+        device: Optional[str] = None, client=None) -> list[dict]:
+    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files, the
+    cells as tasks of `client` (a dask.distributed Client) where given. Returns the CSV's rows as dicts
+    (ssim_exact None where no exact image applies)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start, cases, rows = time.perf_counter(), [], []
     for name in scenes:
         case = load_case(name)
         case = replace(case, scene=case.scene.with_options(size=size))
-        case_rows, images, device_label = measure(case, frames, device)
+        case_rows, images, device_label = measure(case, frames, device, client)
         cases, rows = cases + [case], rows + case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
@@ -292,12 +324,25 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     parser.add_argument("--size", default="384x384", help="WxH (default 384x384)")
     parser.add_argument("--frames", type=int, default=10)
     parser.add_argument("--device", help="an index or part of a name, as `clshade info` lists them")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler: each (scene, variant) cell is a "
+                        "task, its frames timed on its worker (docs/distributed.md)")
     args = parser.parse_args(argv)
     try:
         size = parse_size(args.size)
     except clshade.SceneError as error:
         parser.error(str(error))
-    run(args.scenes or list(DEFAULT_SCENES), size, args.frames, args.out, args.device)
+    client = None
+    if args.scheduler:
+        from clshade.batch import connect
+        try:
+            client = connect(args.scheduler)
+        except clshade.UsageError as error:
+            parser.error(str(error))
+    try:
+        run(args.scenes or list(DEFAULT_SCENES), size, args.frames, args.out, args.device, client)
+    finally:
+        if client is not None:
+            client.close()
     print(f"wrote {args.out}/tradeoff.md, tradeoff.csv, pareto.png")
 
 

@@ -33,3 +33,24 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
     assert (tmp_path / "tradeoff.md").read_text().startswith("# Speed against accuracy")
     for name in ("pareto.png", "gouraud_vs_phong_sphere-8x16.png"):
         assert (tmp_path / name).read_bytes().startswith(b"\x89PNG")
+
+
+def test_tradeoff_on_a_dask_cluster_writes_the_same_rows(tmp_path, monkeypatch):
+    # each (scene, variant) cell a task of a worker process, timed there: the same variants and images
+    monkeypatch.syspath_prepend(str(BENCH))
+    tradeoff = importlib.import_module("tradeoff")
+    from clshade.batch import connect
+    from clshade.device_choice import choose_device
+    device = str(choose_device().index)
+    here = tradeoff.run(["sphere-8x16"], (48, 48), 1, tmp_path / "here", device)
+    with connect(workers=1) as client:
+        try:
+            there = tradeoff.run(["sphere-8x16"], (48, 48), 1, tmp_path / "there", device, client)
+        finally:
+            client.cluster.close()
+    key = ("method", "precision", "math", "renormalize", "kernels")
+    assert [tuple(r[k] for k in key) for r in there] == [tuple(r[k] for k in key) for r in here]
+    # the same images: accuracy is the same bits, timings are the workers' own
+    assert [(r["ssim"], r["max_abs"], r["ssim_exact"]) for r in there] == \
+        [(r["ssim"], r["max_abs"], r["ssim_exact"]) for r in here]
+    assert all(r["ms"] > 0 for r in there)
