@@ -33,6 +33,14 @@ SWITCHES = (("gouraud", "phong"), ("flat", "phong"), ("phong", "blinn-phong"))
 CHILD_TIMEOUT_S = 300
 
 
+def measured_scene(source: str, size: str):
+    """The mesh (or scene file) in bench/devices.py's scene at `size`, else the built-in scene."""
+    import clshade
+    sys.path.insert(0, str(HERE.parent))
+    from devices import make_scene
+    return make_scene(source, size, "y") if source else clshade.default_scene(*map(int, size.split("x")))
+
+
 def warm_child(source: str, size: str, device: str) -> None:
     """Keeps the scene's binaries with clshade.warm (prints nothing where the revision has none)."""
     import clshade
@@ -41,9 +49,7 @@ def warm_child(source: str, size: str, device: str) -> None:
         return
     from clshade.warm import warm
     from clshade.device_choice import choose_device
-    sys.path.insert(0, str(HERE.parent))
-    from devices import make_scene
-    scene = make_scene(source, size, "y") if source else clshade.default_scene(*map(int, size.split("x")))
+    scene = measured_scene(source, size)
     for _ in warm([scene], [choose_device(device or None)]):
         pass
     print("kept")
@@ -57,9 +63,7 @@ def child(source: str, size: str, device: str) -> None:
     import clshade
     from clshade.device import ComputeDevice
     import_s = time.perf_counter() - start
-    sys.path.insert(0, str(HERE.parent))
-    from devices import make_scene
-    scene = make_scene(source, size, "y") if source else clshade.default_scene(*map(int, size.split("x")))
+    scene = measured_scene(source, size)
     build_s = [0.0]
     original = ComputeDevice.program
 

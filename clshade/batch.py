@@ -69,6 +69,11 @@ def parse_shard(text: str) -> tuple[int, int]:
     return part, count
 
 
+def views_of(cameras: Sequence[Union[Camera, dict]], shard: tuple[int, int]) -> list[View]:
+    """The views of `cameras` the shard takes: those whose index is shard[0] modulo shard[1]."""
+    return [(index, camera) for index, camera in enumerate(cameras) if index % shard[1] == shard[0]]
+
+
 def load_views(path: Path) -> list[dict]:
     """A views file: a JSON list of camera tables in the scene file's camera forms. Each table is read when its
     view is rendered, so a bad camera fails its own view only."""
@@ -202,7 +207,7 @@ def run(scene: Union[Scene, str, Path], cameras: Sequence[Union[Camera, dict]], 
     out_dir.mkdir(parents=True, exist_ok=True)
     job = job_key(scene, outputs)
     done = finished(out_dir, job, cameras)
-    mine = [(index, camera) for index, camera in enumerate(cameras) if index % shard[1] == shard[0]]
+    mine = views_of(cameras, shard)
     todo = [view for view in mine if view[0] not in done]
     tasks = [todo[k:k + views_per_task] for k in range(0, len(todo), views_per_task)]
     rendered, errors = 0, []

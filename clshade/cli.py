@@ -218,8 +218,8 @@ def _batch(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers: expected at least 1, got {args.workers}")
     client = batch.connect(args.scheduler, args.workers) if args.scheduler or args.workers else None
     try:
-        todo = sum(1 for index in range(len(cameras)) if index % shard[1] == shard[0])
-        with tqdm(total=todo, unit="view", disable=args.quiet or not sys.stderr.isatty()) as bar:
+        with tqdm(total=len(batch.views_of(cameras, shard)), unit="view",
+                  disable=args.quiet or not sys.stderr.isatty()) as bar:
             summary = batch.run(scene, cameras, args.out, outputs=args.outputs, client=client, shard=shard,
                                 device=args.device, on_view=lambda entry: bar.update())
     finally:

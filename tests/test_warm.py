@@ -15,6 +15,10 @@ from clshade.stages import stages_of
 from clshade.warm import DTYPES, warm
 from tests.scenes import torus_scene
 
+# what warm builds for a scene: one geometry program; raster programs per method, model (but flat's, lit before
+# rasterization) and image type; light programs per model
+PROGRAMS = 1 + (2 + 4 + 4) + 2
+
 
 def test_warm_builds_the_programs_of_every_method_model_and_image_type(device, monkeypatch, tmp_path):
     monkeypatch.setenv(binaries.CACHE_ENV, str(tmp_path))
@@ -35,9 +39,7 @@ def test_warm_builds_the_programs_of_every_method_model_and_image_type(device, m
                 for method in METHODS for model in MODELS for dtype in DTYPES]
     needed = {(stage.source, tuple(stage.options(variant, ("color",)))) for variant in variants
               for stage in stages_of(variant)}
-    # one geometry program; raster programs per method, model (but flat's, lit before rasterization) and image
-    # type; light programs per model
-    assert len(needed) == 1 + (2 + 4 + 4) + 2
+    assert len(needed) == PROGRAMS
     assert asked == needed
 
 
@@ -63,7 +65,7 @@ def test_clshade_warm_keeps_binaries_a_fresh_process_draws_with_and_builds_nothi
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert len(lines) == 13 and lines[-1].startswith("warm: 12 variants of 1 scene(s) on 1 device(s)"), lines
-    assert len(list((tmp_path / "programs").glob("*.bin"))) == 1 + (2 + 4 + 4) + 2
+    assert len(list((tmp_path / "programs").glob("*.bin"))) == PROGRAMS
 
     def draw(**more: str) -> list[str]:
         done = subprocess.run([sys.executable, "-c", DRAW], env={**env, **more}, capture_output=True, text=True,
@@ -76,7 +78,7 @@ def test_clshade_warm_keeps_binaries_a_fresh_process_draws_with_and_builds_nothi
     assert builds == "0"
     # without the binaries, everything is built, and the images are the same bits
     builds, same = draw(POCL_CACHE_DIR=str(tmp_path / "pocl-other"), **{binaries.CACHE_ENV: ""})
-    assert int(builds) == 1 + (2 + 4 + 4) + 2 and same == image
+    assert int(builds) == PROGRAMS and same == image
 
 
 def test_warm_refuses_a_bad_scene_or_device_in_one_line(cli_error, tmp_path):
