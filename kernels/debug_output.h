@@ -14,7 +14,7 @@ ALWAYS_INLINE void write_coverage(const tile_t *tile, int x_first, int y_first, 
 {
     for (int row = y_first; row <= y_last; ++row)
         for (int c = 0; c <= x_last - x_first; ++c)
-            image[row * row_pitch + x_first + c] = tile->tri[row - y_first][c];
+            image[row * row_pitch + x_first + c] = tile->tri[row - y_first].s[c];
 }
 
 #endif

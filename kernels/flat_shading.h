@@ -15,7 +15,7 @@ ALWAYS_INLINE void flat_shading(const tile_t *tile, int r, int c, int_lanes tri,
 {
     float4 lit[LANES];
     for (int k = 0; k < LANES; ++k)
-        lit[k] = in->lit_colors[max(tile->tri[r][c + k], 0)];
+        lit[k] = in->lit_colors[max(tile->tri[r].s[c + k], 0)];
 #if LANES == 8
     vec3_lanes colors = {(real_lanes)(lit[0].x, lit[1].x, lit[2].x, lit[3].x, lit[4].x, lit[5].x, lit[6].x, lit[7].x),
                          (real_lanes)(lit[0].y, lit[1].y, lit[2].y, lit[3].y, lit[4].y, lit[5].y, lit[6].y, lit[7].y),

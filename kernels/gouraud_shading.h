@@ -30,7 +30,7 @@ vec3_lanes blend_unlit_vertices(int t, int4 f, real_lanes b0, real_lanes b1, rea
 ALWAYS_INLINE void gouraud_shading(const tile_t *tile, int r, int c, int_lanes tri_lanes, mask_lanes drawn,
                                    vec3_lanes *color, const shading_inputs_t *in)
 {
-    const int *tri = &tile->tri[r][c];
+    const int *tri = &tile->tri[r].s[c];
     barycentrics_lanes b = pixel_barycentrics(tile, r, c);
     vec3_lanes colors = *color;
     for (int k = 0; k < LANES; ++k) {

@@ -14,10 +14,10 @@ typedef struct {
 /* The barycentrics of the LANES pixels of tile row r from column c, in the triangle each shows */
 barycentrics_lanes pixel_barycentrics(const tile_t *tile, int r, int c)
 {
-    float_lanes w = WITH_LANES(vload)(0, &tile->weight[r][c]);
+    float_lanes w = ROW_LANES(tile->weight[r], c);
     barycentrics_lanes b;
-    b.b1 = REAL_OF_FLOAT(WITH_LANES(vload)(0, &tile->b1_sum[r][c]) / w);
-    b.b2 = REAL_OF_FLOAT(WITH_LANES(vload)(0, &tile->b2_sum[r][c]) / w);
+    b.b1 = REAL_OF_FLOAT(ROW_LANES(tile->b1_sum[r], c) / w);
+    b.b2 = REAL_OF_FLOAT(ROW_LANES(tile->b2_sum[r], c) / w);
     b.b0 = 1 - b.b1 - b.b2;
     return b;
 }

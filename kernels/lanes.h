@@ -29,7 +29,8 @@ typedef WITH_LANES(int) mask_lanes;
 #define FLOAT_OF_REAL(v) (v)
 #endif
 #define ANY(mask) WITH_LANES(ANY)(mask)
-#define SELECT(a, b, mask) select(a, b, mask)
+/* the ternary operator on vectors is select() (OpenCL C 6.3), without the call PyPI's PoCL 3.0 makes of that */
+#define SELECT(a, b, mask) ((mask) ? (b) : (a))
 /* lanes from and to an array of LANES reals, one element per lane */
 #define LOAD_LANES(array) WITH_LANES(vload)(0, array)
 #define STORE_LANES(lanes, array) WITH_LANES(vstore)(lanes, 0, array)
@@ -96,9 +97,33 @@ vec3_lanes select3(vec3_lanes a, vec3_lanes b, mask_lanes mask)
     return u;
 }
 
+/* max(), min(), fabs() and clamp() of lanes written out, as compilers make them single instructions: PyPI's PoCL
+ * 3.0 makes the builtins calls. max_lanes(NaN, b) is b, as max() has it (and clamp(), NaN to lo); a NaN b gives
+ * NaN, which no caller passes on other than as a NaN. */
+real_lanes max_lanes(real_lanes a, real_lanes b)
+{
+    return SELECT(b, a, a > b);
+}
+
+real_lanes min_lanes(real_lanes a, real_lanes b)
+{
+    return SELECT(b, a, a < b);
+}
+
+real_lanes clamp_lanes(real_lanes a, real lo, real hi)
+{
+    return min_lanes(max_lanes(a, (real_lanes)lo), (real_lanes)hi);
+}
+
+#ifdef CLSHADE_FP64
+#define ABS_LANES(v) WITH_LANES(as_double)(WITH_LANES(as_long)(v) & 0x7fffffffffffffffL)
+#else
+#define ABS_LANES(v) WITH_LANES(as_float)(WITH_LANES(as_int)(v) & 0x7fffffff)
+#endif
+
 vec3_lanes clamp3(vec3_lanes a, real lo, real hi)
 {
-    vec3_lanes u = {clamp(a.x, lo, hi), clamp(a.y, lo, hi), clamp(a.z, lo, hi)};
+    vec3_lanes u = {clamp_lanes(a.x, lo, hi), clamp_lanes(a.y, lo, hi), clamp_lanes(a.z, lo, hi)};
     return u;
 }
 
@@ -115,7 +140,7 @@ real_lanes length3(vec3_lanes v)
 #define LENGTH_SAFE_MIN ((real)1.0842022e-19)   /* 2^-63 */
 real_lanes length3(vec3_lanes v)
 {
-    real_lanes largest = max(max(fabs(v.x), fabs(v.y)), fabs(v.z));
+    real_lanes largest = max_lanes(max_lanes(ABS_LANES(v.x), ABS_LANES(v.y)), ABS_LANES(v.z));
     real_lanes length = sqrt(dot3(v, v));
     mask_lanes extreme = (largest > LENGTH_SAFE_MAX) | ((largest < LENGTH_SAFE_MIN) & (largest > 0));
     if (ANY(extreme)) {

@@ -104,7 +104,7 @@ real_lanes power_by_squaring(real_lanes x, real_lanes e)
 /* max(x, 0)^e with the contract's 0^0 = 1 */
 real_lanes specular_power(real_lanes x, real_lanes e)
 {
-    x = max(x, (real)0);
+    x = max_lanes(x, (real_lanes)0);
 #if defined(SPEC_EXPONENT_1) || defined(SPEC_INTEGER)
     return power_by_squaring(x, e);
 #else

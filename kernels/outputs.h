@@ -32,15 +32,15 @@ void store_vector(__global int *planes, int base, int pixel, float3 v)
 void write_pixel_outputs(const tile_t *tile, int r, int c, const shading_inputs_t *in, __global int *planes,
                          int pixel, int n_pixels)
 {
-    int t = tile->tri[r][c];
+    int t = tile->tri[r].s[c];
     int mesh = -1, depth_bits = INFINITY_BITS;
     float3 normal = (float3)0.0f, position = normal, bary = normal;
     if (t >= 0) {
         int4 f = in->faces[t];
         mesh = f.w;
 #ifdef INTERPOLATES
-        float w = tile->weight[r][c];
-        float b1 = tile->b1_sum[r][c] / w, b2 = tile->b2_sum[r][c] / w;
+        float w = tile->weight[r].s[c];
+        float b1 = tile->b1_sum[r].s[c] / w, b2 = tile->b2_sum[r].s[c] / w;
         bary = (float3)(1.0f - b1 - b2, b1, b2);
         float3 relative = bary.x * in->vertices[f.x].position.xyz + bary.y * in->vertices[f.y].position.xyz +
                           bary.z * in->vertices[f.z].position.xyz;

@@ -22,7 +22,7 @@ surface_lanes select_surface(surface_lanes a, surface_lanes b, mask_lanes mask)
 ALWAYS_INLINE void phong_shading(const tile_t *tile, int r, int c, int_lanes tri_lanes, mask_lanes drawn,
                                  vec3_lanes *color, const shading_inputs_t *in)
 {
-    const int *tri = &tile->tri[r][c];
+    const int *tri = &tile->tri[r].s[c];
     barycentrics_lanes b = pixel_barycentrics(tile, r, c);
     vec3_lanes position = splat3(0), normal = position, face_normal = position;
     surface_lanes s;

@@ -50,7 +50,7 @@ float farthest_depth(const tile_t *tile)
     chunk_float farthest = (chunk_float)0.0f;
     for (int r = 0; r < TILE_H; ++r)
         for (int c = 0; c < TILE_W; c += CHUNK)
-            farthest = max(farthest, vload8(0, &tile->z[r][c]));
+            farthest = max(farthest, ROW_CHUNK(tile->z[r], c));
     float4 of_halves = max(farthest.lo, farthest.hi);
     float2 of_quarters = max(of_halves.lo, of_halves.hi);
     return max(of_quarters.x, of_quarters.y);
@@ -86,14 +86,14 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
     chunk_float z = e0 * t->rt.z_over_area.x + e1 * t->rt.z_over_area.y + e2 * t->rt.z_over_area.z;
     covered &= z <= 1.0f;
 #ifdef COVERAGE_COUNT
-    vstore8(vload8(0, &tile->tri[r][c]) + (covered & 1), 0, &tile->tri[r][c]);
+    ROW_CHUNK(tile->tri[r], c) = ROW_CHUNK(tile->tri[r], c) + (covered & 1);
 #else
-    chunk_float best_z = vload8(0, &tile->z[r][c]);
-    chunk_int best_tri = vload8(0, &tile->tri[r][c]), best_piece = vload8(0, &tile->piece[r][c]);
+    chunk_float best_z = ROW_CHUNK(tile->z[r], c);
+    chunk_int best_tri = ROW_CHUNK(tile->tri[r], c), best_piece = ROW_CHUNK(tile->piece[r], c);
     chunk_int win = covered & NEARER(z, RT_TRI(t->rt), RT_PIECE(t->rt), best_z, best_tri, best_piece);
-    vstore8(select(best_z, z, win), 0, &tile->z[r][c]);
-    vstore8(select(best_tri, (chunk_int)RT_TRI(t->rt), win), 0, &tile->tri[r][c]);
-    vstore8(select(best_piece, (chunk_int)RT_PIECE(t->rt), win), 0, &tile->piece[r][c]);
+    ROW_CHUNK(tile->z[r], c) = win ? z : best_z;
+    ROW_CHUNK(tile->tri[r], c) = win ? (chunk_int)RT_TRI(t->rt) : best_tri;
+    ROW_CHUNK(tile->piece[r], c) = win ? (chunk_int)RT_PIECE(t->rt) : best_piece;
 #ifdef INTERPOLATES
     /* perspective-correct: the vertices' original-triangle barycentrics weighted by 1/w, over the weights' sum.
      * Computed for every lane and kept where it wins: skipping chunks where no lane wins mispredicts often
@@ -111,9 +111,9 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
         b1_sum = q0 * t->bary[0].y + q1 * t->bary[1].y + q2 * t->bary[2].y;
         b2_sum = q0 * t->bary[0].z + q1 * t->bary[1].z + q2 * t->bary[2].z;
     }
-    vstore8(select(vload8(0, &tile->b1_sum[r][c]), b1_sum, win), 0, &tile->b1_sum[r][c]);
-    vstore8(select(vload8(0, &tile->b2_sum[r][c]), b2_sum, win), 0, &tile->b2_sum[r][c]);
-    vstore8(select(vload8(0, &tile->weight[r][c]), q0 + q1 + q2, win), 0, &tile->weight[r][c]);
+    ROW_CHUNK(tile->b1_sum[r], c) = win ? b1_sum : ROW_CHUNK(tile->b1_sum[r], c);
+    ROW_CHUNK(tile->b2_sum[r], c) = win ? b2_sum : ROW_CHUNK(tile->b2_sum[r], c);
+    ROW_CHUNK(tile->weight[r], c) = win ? q0 + q1 + q2 : ROW_CHUNK(tile->weight[r], c);
 #endif
 #endif
 }
@@ -200,17 +200,17 @@ ALWAYS_INLINE void clear_tile(tile_t *tile)
 {
     for (int r = 0; r < TILE_H; ++r) {
         for (int c = 0; c < TILE_W; c += CHUNK) {
-            vstore8((chunk_float)2.0f, 0, &tile->z[r][c]);
+            ROW_CHUNK(tile->z[r], c) = (chunk_float)2.0f;
 #ifdef COVERAGE_COUNT
-            vstore8((chunk_int)0, 0, &tile->tri[r][c]);
+            ROW_CHUNK(tile->tri[r], c) = (chunk_int)0;
 #else
-            vstore8((chunk_int)-1, 0, &tile->tri[r][c]);
+            ROW_CHUNK(tile->tri[r], c) = (chunk_int)-1;
 #endif
-            vstore8((chunk_int)0, 0, &tile->piece[r][c]);
+            ROW_CHUNK(tile->piece[r], c) = (chunk_int)0;
 #ifdef INTERPOLATES
-            vstore8((chunk_float)0.0f, 0, &tile->b1_sum[r][c]);
-            vstore8((chunk_float)0.0f, 0, &tile->b2_sum[r][c]);
-            vstore8((chunk_float)1.0f, 0, &tile->weight[r][c]);   /* the background's barycentrics: 0 */
+            ROW_CHUNK(tile->b1_sum[r], c) = (chunk_float)0.0f;
+            ROW_CHUNK(tile->b2_sum[r], c) = (chunk_float)0.0f;
+            ROW_CHUNK(tile->weight[r], c) = (chunk_float)1.0f;   /* the background's barycentrics: 0 */
 #endif
         }
     }

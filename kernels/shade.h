@@ -36,7 +36,7 @@
 SHADE_PIXELS_INLINING void shade_pixels(const tile_t *tile, int r, int c, const shading_inputs_t *in,
                                         __global channel *image, int first)
 {
-    int_lanes tri = WITH_LANES(vload)(0, &tile->tri[r][c]);
+    int_lanes tri = ROW_LANES(tile->tri[r], c);
     mask_lanes drawn = MASK_OF_INT(tri >= 0);
     vec3_lanes color = uniform3(in->background);
     if (ANY(drawn)) {

@@ -13,7 +13,10 @@ typedef uchar channel;
  * low mantissa bits are the rounded value, so its bits minus 2^23's are the integer, with no conversion. */
 int_lanes channel_lanes(float_lanes v)
 {
-    return WITH_LANES(as_int)(clamp(v * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - as_int(ROUNDING_BIAS);
+    /* clamp(v * 255, 0, 255), NaN to 0, written out as lanes.h's clamp_lanes(), which is real's */
+    float_lanes scaled = v * 255.0f, floored = scaled > 0.0f ? scaled : (float_lanes)0.0f;
+    float_lanes saturated = floored < 255.0f ? floored : (float_lanes)255.0f;
+    return WITH_LANES(as_int)(saturated + ROUNDING_BIAS) - as_int(ROUNDING_BIAS);
 }
 
 /* Writes the colours of the LANES pixels from `first` on (a multiple of LANES in a padded row). Each lane's

@@ -12,14 +12,32 @@
 #define INTERPOLATES
 #endif
 
+/* A tile row: its values one by one (.s[c]), or 8 or 4 of them from a column c that is a multiple of 8 or 4, as
+ * one aligned vector (ROW_CHUNK, ROW_LANES). Vectors read and written as members, rather than by vload8() and
+ * vstore8(): PyPI's PoCL 3.0 makes those a function call each, in the raster stage's innermost loop. */
+typedef union {
+    float s[TILE_W];
+    float8 v8[TILE_W / 8];
+    float4 v4[TILE_W / 4];
+} float_row_t;
+
+typedef union {
+    int s[TILE_W];
+    int8 v8[TILE_W / 8];
+    int4 v4[TILE_W / 4];
+} int_row_t;
+
+#define ROW_CHUNK(row, c) ((row).v8[(c) / 8])
+#define ROW_LANES(row, c) ((row).WITH_LANES(v)[(c) / LANES])   /* lanes.h's LANES */
+
 typedef struct {
-    float z[TILE_H][TILE_W];       /* window depth; 2, beyond every accepted one, where empty */
-    int tri[TILE_H][TILE_W];       /* the original triangle's index, -1 where empty; COVERAGE_COUNT: the count */
-    int piece[TILE_H][TILE_W];     /* its RT_PIECE, the depth test's last tie-break */
+    float_row_t z[TILE_H];         /* window depth; 2, beyond every accepted one, where empty */
+    int_row_t tri[TILE_H];         /* the original triangle's index, -1 where empty; COVERAGE_COUNT: the count */
+    int_row_t piece[TILE_H];       /* its RT_PIECE, the depth test's last tie-break */
 #ifdef INTERPOLATES
     /* perspective-correct barycentrics b1 = b1_sum / weight and b2 likewise, left undivided: the shading divides
      * once a pixel, instead of the raster stage once for every triangle that meets the pixel's row */
-    float b1_sum[TILE_H][TILE_W], b2_sum[TILE_H][TILE_W], weight[TILE_H][TILE_W];
+    float_row_t b1_sum[TILE_H], b2_sum[TILE_H], weight[TILE_H];
 #endif
 } tile_t;
 
