@@ -8,6 +8,7 @@ GUARD_PX = 2.0 ** 20     # px: the guard band's half-width; snapped coordinates 
 # triangles in two tiles, while its visibility buffer must still fit a work-item's private memory.
 TILE_W = 32              # px, a multiple of 8 (a tile row is shaded 8 pixels at a time)
 TILE_H = 32              # px
+SETUP_LANES = 8          # triangles per setup work-item, projected to the grid together in vector lanes
 PIXEL_RUN = 8            # px: colour rows are padded to whole runs, which the shading stores as aligned vectors
 
 # -- work-groups --------------------------------------------------------------------------------------------

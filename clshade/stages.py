@@ -15,7 +15,7 @@ from typing import Callable, Mapping, Optional
 import numpy as np
 import pyopencl as cl
 
-from clshade.constants import GROUP, RASTER_GROUP
+from clshade.constants import GROUP, RASTER_GROUP, SETUP_LANES
 from clshade.device import ComputeDevice, kernel_arguments
 from clshade.errors import DeviceError
 from clshade.variant import Variant
@@ -43,7 +43,7 @@ TRANSFORM = Stage("transform", "geometry.cl", "transform_vertices", lambda v, _:
 LIGHT_VERTICES = Stage("light", "light.cl", "light_vertices", lambda v, _: v.light_options(),
                        lambda p, v: _lane_groups(int(p["n_vertices"]), v))
 SETUP = Stage("setup", "geometry.cl", "setup_triangles", lambda v, _: v.geometry_options(),
-              lambda p, v: int(p["n_tris"]))
+              lambda p, v: -(-int(p["n_tris"]) // SETUP_LANES))
 LIGHT_TRIANGLES = Stage("light", "light.cl", "light_triangles", lambda v, _: v.light_options(),
                         lambda p, v: _lane_groups(int(p["n_tris"]), v))
 SCAN = Stage("bin", "geometry.cl", "scan_tile_counts", lambda v, _: v.geometry_options(), lambda p, v: 1,

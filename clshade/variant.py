@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from clshade.constants import (MAX_SPECIALIZED_EXPONENTS, MAX_SPECIALIZED_LIGHTS, MAX_SQUARING_EXPONENT, TILE_H,
-                                TILE_W)
+from clshade.constants import (MAX_SPECIALIZED_EXPONENTS, MAX_SPECIALIZED_LIGHTS, MAX_SQUARING_EXPONENT,
+                                SETUP_LANES, TILE_H, TILE_W)
 from clshade.layout import LIGHT_DIRECTIONAL, LIGHT_POINT
 from clshade.outputs import plane_layout
 from clshade.scene import Scene, Shading
@@ -92,7 +92,7 @@ class Variant:
         options = self._common()
         if self.cull == "back":
             options.append("-DCULL_BACK")
-        return options + self._tiles()
+        return options + [f"-DSETUP_LANES={SETUP_LANES}"] + self._tiles()
 
     def light_options(self) -> list[str]:
         """light.cl's, which lights Gouraud shading's vertices and flat shading's triangles."""

@@ -41,19 +41,8 @@ float4 snap_to_plane(float4 c, int plane, float guard_x, float guard_y)
     return c;
 }
 
-/* Are all three vertices inside every plane (the common case)? plane_distance()'s tests, for the three vertices at
- * once in vector lanes: PoCL makes a jump table of the planes' switch. */
-int triangle_inside_all(const float4 c[3], float guard_x, float guard_y)
-{
-    float4 x = (float4)(c[0].x, c[1].x, c[2].x, 0.0f), y = (float4)(c[0].y, c[1].y, c[2].y, 0.0f);
-    float4 z = (float4)(c[0].z, c[1].z, c[2].z, 0.0f), w = (float4)(c[0].w, c[1].w, c[2].w, 0.0f);
-    int4 inside = (z + w >= 0.0f) & (guard_x * w - x >= 0.0f) & (guard_x * w + x >= 0.0f) &
-                  (guard_y * w - y >= 0.0f) & (guard_y * w + y >= 0.0f);
-    return (inside.x & inside.y & inside.z) != 0;
-}
-
-/* The clipped polygon of a triangle that triangle_inside_all() rejects, written to *poly (not returned: a struct
- * copy costs more than the clipping); count < 3 when nothing is left. */
+/* The clipped polygon of a triangle that is not inside every plane (setup.cl's lanes_place()), written to *poly
+ * (not returned: a struct copy costs more than the clipping); count < 3 when nothing is left. */
 void clip_triangle(const float4 c[3], float guard_x, float guard_y, clip_polygon_t *poly)
 {
     poly->count = 3;

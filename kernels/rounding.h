@@ -14,4 +14,11 @@ int round_to_int(float v)
     return convert_int(v > -ROUNDING_BIAS && v < ROUNDING_BIAS ? (v + bias) - bias : v);
 }
 
+/* round_to_int() in 8 lanes */
+int8 round_to_int8(float8 v)
+{
+    float8 bias = v < 0.0f ? (float8)-ROUNDING_BIAS : (float8)ROUNDING_BIAS;
+    return convert_int8(((v > -ROUNDING_BIAS) & (v < ROUNDING_BIAS)) ? (v + bias) - bias : v);
+}
+
 #endif

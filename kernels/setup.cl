@@ -1,7 +1,9 @@
 /* Stage 2, triangle setup: per triangle, its world face normal, culling, clipping, and the fixed-point screen
  * triangles the raster stage scans, each counted in the tiles it may cover (the first half of binning, done
  * here while the triangle is at hand), with a word per slot that saves the bin stage most records (bin.h).
- * Build options: CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
+ * SETUP_LANES (8) triangles a work-item: their projection to the screen grid is made for all of them at once, in
+ * vector lanes, and the rest a triangle at a time.
+ * Build options: SETUP_LANES, CULL_BACK, TILE_W, TILE_H, MATH_FAST. */
 #include "hints.h"
 #include "precision.h"
 #include "rounding.h"
@@ -41,6 +43,50 @@ screen_vertex_t to_screen(float4 c, const screen_tris_t *view)
     s.y = round_to_int(ys * (float)SUBPIXEL) - SUBPIXEL * view->origin.y;
     s.z = 0.5f * (c.z * s.inv_w + 1.0f);
     return s;
+}
+
+#if SETUP_LANES != 8
+#error "SETUP_LANES must be 8"
+#endif
+
+/* A value per lane, read one by one (.s[k]) or as a vector (.v): no vload8(), which PyPI's PoCL 3.0 calls */
+typedef union {
+    float s[8];
+    float8 v;
+} setup_floats;
+
+typedef union {
+    int s[8];
+    int8 v;
+} setup_ints;
+
+/* One vertex of each lane's triangle, in clip space */
+typedef struct {
+    setup_floats x, y, z, w;
+} clip_lanes_t;
+
+/* One vertex of each lane's triangle on the screen grid: to_screen() in lanes, the same operations in the same
+ * order, so the same bits */
+typedef struct {
+    setup_ints x, y;
+    setup_floats z, inv_w;
+} screen_lanes_t;
+
+void to_screen_lanes(const clip_lanes_t *c, const screen_tris_t *view, screen_lanes_t *s)
+{
+    float8 inv_w = 1.0f / c->w.v;
+    float8 xs = (c->x.v * inv_w + 1.0f) * (0.5f * view->image_width);
+    float8 ys = (1.0f - c->y.v * inv_w) * (0.5f * view->image_height);
+    s->x.v = round_to_int8(xs * (float)SUBPIXEL) - SUBPIXEL * view->origin.x;
+    s->y.v = round_to_int8(ys * (float)SUBPIXEL) - SUBPIXEL * view->origin.y;
+    s->z.v = 0.5f * (c->z.v * inv_w + 1.0f);
+    s->inv_w.v = inv_w;
+}
+
+screen_vertex_t lane_vertex(const screen_lanes_t *s, int k)
+{
+    screen_vertex_t v = {s->x.s[k], s->y.s[k], s->z.s[k], s->inv_w.s[k]};
+    return v;
 }
 
 /* Twice the signed area of (a, b, c), y down: below 2^61 inside the guard band */
@@ -96,11 +142,11 @@ ALWAYS_INLINE int put_screen_tri(const raster_tri_t *rt, int slot, const screen_
 #define CULLED(area2) 0
 #endif
 
-/* Triangle t, inside every clipping plane: one screen triangle, its vertices in registers. Returns whether it is
- * drawn. */
-ALWAYS_INLINE int set_up_whole(const float4 c[3], int t, const screen_tris_t *out)
+/* Triangle t, inside every clipping plane: one screen triangle, from its vertices on the grid. Returns whether it
+ * is drawn. */
+ALWAYS_INLINE int set_up_whole(screen_vertex_t v0, screen_vertex_t v1, screen_vertex_t v2, int t,
+                               const screen_tris_t *out)
 {
-    screen_vertex_t v0 = to_screen(c[0], out), v1 = to_screen(c[1], out), v2 = to_screen(c[2], out);
     /* in y-down coordinates a counter-clockwise (front) face has negative area */
     long area = area2(v0, v1, v2);
     if (area == 0 || CULLED(area))
@@ -148,13 +194,34 @@ int set_up_clipped(const float4 c[3], int t, const screen_tris_t *out)
     return slot < 0;
 }
 
-/* Triangle t's screen triangles (c: its vertices in clip space); returns whether any is drawn. */
-ALWAYS_INLINE int set_up_screen_tris(const float4 c[3], int t, const screen_tris_t *out)
+/* Where the lanes' triangles lie: wholly beyond the far plane, inside every clipping plane (clip.h's
+ * plane_distance() tests, for all three vertices), or neither, crossing one, for set_up_clipped() */
+#define BEYOND_FAR 1
+#define INSIDE_ALL 2
+
+int8 lanes_place(const clip_lanes_t c[3], float guard_x, float guard_y)
 {
-    if (c[0].z > c[0].w && c[1].z > c[1].w && c[2].z > c[2].w)
-        return 0;           /* wholly beyond the far plane */
-    return triangle_inside_all(c, out->guard_x, out->guard_y) ? set_up_whole(c, t, out)
-                                                                             : set_up_clipped(c, t, out);
+    int8 beyond_far = (c[0].z.v > c[0].w.v) & (c[1].z.v > c[1].w.v) & (c[2].z.v > c[2].w.v);
+    int8 inside = (int8)-1;
+    for (int v = 0; v < 3; ++v) {
+        float8 x = c[v].x.v, y = c[v].y.v, z = c[v].z.v, w = c[v].w.v;
+        inside &= (z + w >= 0.0f) & (guard_x * w - x >= 0.0f) & (guard_x * w + x >= 0.0f) &
+                  (guard_y * w - y >= 0.0f) & (guard_y * w + y >= 0.0f);
+    }
+    return beyond_far ? (int8)BEYOND_FAR : inside ? (int8)INSIDE_ALL : (int8)0;
+}
+
+/* Triangle t's unit world face normal, from the object-space one, into *n; 0 where it has no direction (zero area
+ * in space: the triangle covers no pixel), which the result says */
+int world_face_normal(int t, int mesh, __global const float4 *face_normals, __global const mesh_xform_t *xforms,
+                      float3 *n)
+{
+    __global const mesh_xform_t *xf = &xforms[mesh];
+    float4 n_obj = (float4)(face_normals[t].xyz, 0.0f);
+    float3 world = (float3)(dot(xf->normal[0], n_obj), dot(xf->normal[1], n_obj), dot(xf->normal[2], n_obj));
+    float n_len = LENGTH(world);
+    *n = n_len > 0.0f ? world / n_len : (float3)0.0f;
+    return n_len > 0.0f;
 }
 
 __kernel void setup_triangles(frame_params_t frame,
@@ -170,27 +237,57 @@ __kernel void setup_triangles(frame_params_t frame,
                               __global float4 *tri_normals)          /* out: unit world face normal; .w: 1
                                                                       * where some of the triangle is drawn */
 {
-    int t = get_global_id(0);
-    if (t >= frame.n_tris)
+    int first = get_global_id(0) * SETUP_LANES;
+    if (first >= frame.n_tris)
         return;
-    int4 f = faces[t];
-    __global const mesh_xform_t *xf = &xforms[f.w];
-    float4 n_obj = (float4)(face_normals[t].xyz, 0.0f);
-    float3 n = (float3)(dot(xf->normal[0], n_obj), dot(xf->normal[1], n_obj), dot(xf->normal[2], n_obj));
-    float n_len = LENGTH(n);
-    int drawn = 0;
-    if (n_len > 0.0f) {     /* else zero area in space: it covers no pixel */
-        n /= n_len;
-        float4 c[3] = {clip[f.x], clip[f.y], clip[f.z]};
-        screen_tris_t out = {frame.image_size.x, frame.image_size.y, frame.origin, frame.guard_ndc.x,
-                             frame.guard_ndc.y, frame.region_size.x, frame.region_size.y, frame.tiles_x,
-                             frame.n_tris, frame.overflow_capacity, raster_tris, slot_words, piece_barys, counts,
-                             tile_counts};
-        drawn = set_up_screen_tris(c, t, &out);
-    } else {
-        n = (float3)0.0f;
+    int count = min(SETUP_LANES, frame.n_tris - first);
+    screen_tris_t out = {frame.image_size.x, frame.image_size.y, frame.origin, frame.guard_ndc.x, frame.guard_ndc.y,
+                         frame.region_size.x, frame.region_size.y, frame.tiles_x, frame.n_tris,
+                         frame.overflow_capacity, raster_tris, slot_words, piece_barys, counts, tile_counts};
+    /* the lanes past the last triangle repeat it, and store nothing */
+    int4 f[SETUP_LANES];
+    clip_lanes_t c[3];
+    for (int k = 0; k < SETUP_LANES; ++k) {
+        f[k] = faces[first + min(k, count - 1)];
+        int vertex[3] = {f[k].x, f[k].y, f[k].z};
+        for (int v = 0; v < 3; ++v) {
+            float4 p = clip[vertex[v]];
+            c[v].x.s[k] = p.x;
+            c[v].y.s[k] = p.y;
+            c[v].z.s[k] = p.z;
+            c[v].w.s[k] = p.w;
+        }
     }
-    if (!drawn)
-        slot_words[t] = SLOT_EMPTY;
-    tri_normals[t] = (float4)(n, drawn ? 1.0f : 0.0f);
+    setup_ints place;
+    place.v = lanes_place(c, out.guard_x, out.guard_y);
+    /* only the lanes inside every plane are projected here: the others' w may be 0 or negative, so they project
+     * a vertex at the origin instead, unused */
+    for (int v = 0; v < 3; ++v) {
+        int8 whole = place.v == INSIDE_ALL;
+        c[v].x.v = whole ? c[v].x.v : (float8)0.0f;
+        c[v].y.v = whole ? c[v].y.v : (float8)0.0f;
+        c[v].z.v = whole ? c[v].z.v : (float8)0.0f;
+        c[v].w.v = whole ? c[v].w.v : (float8)1.0f;
+    }
+    screen_lanes_t screen[3];
+    for (int v = 0; v < 3; ++v)
+        to_screen_lanes(&c[v], &out, &screen[v]);
+
+    for (int k = 0; k < count; ++k) {
+        int t = first + k;
+        float3 n;
+        int drawn = 0;
+        if (world_face_normal(t, f[k].w, face_normals, xforms, &n)) {
+            if (place.s[k] == INSIDE_ALL) {
+                drawn = set_up_whole(lane_vertex(&screen[0], k), lane_vertex(&screen[1], k),
+                                     lane_vertex(&screen[2], k), t, &out);
+            } else if (place.s[k] != BEYOND_FAR) {
+                float4 crossing[3] = {clip[f[k].x], clip[f[k].y], clip[f[k].z]};
+                drawn = set_up_clipped(crossing, t, &out);
+            }
+        }
+        if (!drawn)
+            slot_words[t] = SLOT_EMPTY;
+        tri_normals[t] = (float4)(n, drawn ? 1.0f : 0.0f);
+    }
 }
