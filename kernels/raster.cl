@@ -231,8 +231,8 @@ ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __globa
     triangle_edges(&t->rt, t->e);
     int4 box = bounding_box(&t->rt);
     int4 pixels = covered_pixel_range(box, region_size.x, region_size.y);
-    int row_first = max(y_first, pixels.y), row_last = min(y_last, pixels.w);
-    int col_first = max(0, pixels.x - x_first), col_last = min(x_last, pixels.z) - x_first;
+    int row_first = max_int(y_first, pixels.y), row_last = min_int(y_last, pixels.w);
+    int col_first = max_int(0, pixels.x - x_first), col_last = min_int(x_last, pixels.z) - x_first;
     if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
         draw_small(tile, t, x_first, y_first, row_first, row_last, col_first, col_last);
     else
@@ -279,7 +279,7 @@ __kernel void rasterize_tiles(frame_params_t frame,
         int slot = next_slot;
         drawn_tri_t t;
         t.rt = next;
-        next_slot = tile_lists[min(k + 1, list_end - 1)];
+        next_slot = tile_lists[min_int(k + 1, list_end - 1)];
         next = raster_tris[next_slot];
         if (k == bin.front)
             farthest = farthest_depth(&tile);

@@ -3,7 +3,20 @@
 #ifndef CLSHADE_RASTER_TRI_H
 #define CLSHADE_RASTER_TRI_H
 
+#include "hints.h"
 #include "types.h"
+
+/* min() and max() of ints, written out: PyPI's PoCL 3.0 makes the builtins calls, and these run for every
+ * triangle, in setup and in each tile the raster stage draws it in */
+ALWAYS_INLINE int min_int(int a, int b)
+{
+    return a < b ? a : b;
+}
+
+ALWAYS_INLINE int max_int(int a, int b)
+{
+    return a > b ? a : b;
+}
 
 /* Pixel (i, j) samples its centre, (SUBPIXEL i + HALF_PIXEL, SUBPIXEL j + HALF_PIXEL) on the grid. */
 #define PIXEL_CENTER(i) ((long)SUBPIXEL * (i) + HALF_PIXEL)
@@ -13,19 +26,19 @@
  * implementation-defined. */
 int first_center(int lo)
 {
-    return (max(lo, 0) + HALF_PIXEL - 1) >> SUBPIXEL_BITS;
+    return (max_int(lo, 0) + HALF_PIXEL - 1) >> SUBPIXEL_BITS;
 }
 
 int last_center(int hi, int size)
 {
-    return hi < HALF_PIXEL ? -1 : min(size - 1, (hi - HALF_PIXEL) >> SUBPIXEL_BITS);
+    return hi < HALF_PIXEL ? -1 : min_int(size - 1, (hi - HALF_PIXEL) >> SUBPIXEL_BITS);
 }
 
 /* The screen triangle's bounding box on the grid: (x min, y min, x max, y max) */
 int4 bounding_box(const raster_tri_t *rt)
 {
-    return (int4)(min(min(rt->x.x, rt->x.y), rt->x.z), min(min(rt->y.x, rt->y.y), rt->y.z),
-                  max(max(rt->x.x, rt->x.y), rt->x.z), max(max(rt->y.x, rt->y.y), rt->y.z));
+    return (int4)(min_int(min_int(rt->x.x, rt->x.y), rt->x.z), min_int(min_int(rt->y.x, rt->y.y), rt->y.z),
+                  max_int(max_int(rt->x.x, rt->x.y), rt->x.z), max_int(max_int(rt->y.x, rt->y.y), rt->y.z));
 }
 
 /* The pixels of a width x height region whose centres the bounding box holds (centre PIXEL_CENTER(i) within
