@@ -259,12 +259,18 @@ __kernel void rasterize_tiles(frame_params_t frame,
     int x_first = tile_index % frame.tiles_x * TILE_W, y_first = tile_index / frame.tiles_x * TILE_H;
     int x_last = min(x_first + TILE_W, frame.region_size.x) - 1;
     int y_last = min(y_first + TILE_H, frame.region_size.y) - 1;
-    tile_t tile;
-    clear_tile(&tile);
-
     tile_bin_t bin = tile_bins[tile_index];
     /* past the capacity the lists were not written: the host draws such a frame again */
     int list_end = bin.start + min(bin.count, frame.tile_list_capacity - bin.start);
+#if defined(OUTPUT_COLOR) && !defined(PER_PIXEL_OUTPUTS)
+    /* a tile no triangle meets is the background: no visibility buffer to clear, walk or read */
+    if (list_end == bin.start) {
+        write_background(x_first, y_first, x_last, y_last, frame.row_pitch, frame.background, image);
+        return;
+    }
+#endif
+    tile_t tile;
+    clear_tile(&tile);
     /* The list holds the tile's front faces first. Drawn first, they hide what lies behind them wherever a closed
      * mesh is seen from outside, so the rest (its back faces, and clipped pieces) is then tested against the
      * farthest depth they left, a triangle at a time: half the triangles of a closed mesh drawn with cull "none"

@@ -46,6 +46,18 @@ SHADE_PIXELS_INLINING void shade_pixels(const tile_t *tile, int r, int c, const 
     store_pixels(image, first, FLOAT_OF_REAL(color.x), FLOAT_OF_REAL(color.y), FLOAT_OF_REAL(color.z));
 }
 
+/* The pixels [x_first, x_last] x [y_first, y_last] of the image, all background, as shade_pixels() colours
+ * those that show no triangle; whole runs of LANES pixels, as write_colors() writes them */
+void write_background(int x_first, int y_first, int x_last, int y_last, int row_pitch, float4 background,
+                      __global channel *image)
+{
+    vec3_lanes color = uniform3(background);
+    for (int row = y_first; row <= y_last; ++row)
+        for (int c = 0; c <= x_last - x_first; c += LANES)
+            store_pixels(image, row * row_pitch + x_first + c, FLOAT_OF_REAL(color.x), FLOAT_OF_REAL(color.y),
+                         FLOAT_OF_REAL(color.z));
+}
+
 /* The tile's pixels [x_first, x_last] x [y_first, y_last] of the image, shaded; whole runs of LANES pixels,
  * which past the image's right edge fall in the row's padding. */
 ALWAYS_INLINE void write_colors(const tile_t *tile, int x_first, int y_first, int x_last, int y_last,
