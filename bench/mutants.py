@@ -85,8 +85,8 @@ FAULTS = [
           "put3(vertices[f.x].position, k, p.position);"),
     Fault("uint8_truncates", "the 8-bit output truncated, its rounding (the 2^23 bias) removed",
           "kernels/store.h",
-          "return WITH_LANES(as_int)(clamp(v * 255.0f, 0.0f, 255.0f) + ROUNDING_BIAS) - as_int(ROUNDING_BIAS);",
-          "return WITH_LANES(convert_int)(clamp(v * 255.0f, 0.0f, 255.0f));"),
+          "return WITH_LANES(as_int)(saturated + ROUNDING_BIAS) - as_int(ROUNDING_BIAS);",
+          "return WITH_LANES(convert_int)(saturated);"),
     # -- rasterization (raster_tri.h, raster.cl, setup.cl, bin.h) -----------------------------------------------
     Fault("top_left_tie_flipped", "the top-left rule's tie flipped: a centre exactly on an edge goes to the "
           "bottom or right edge",
