@@ -19,12 +19,12 @@ import numpy as np
 import trimesh
 
 import clshade
-from clshade.device import list_devices
+from clshade.device_choice import choose_device
 from clshade.procedural import uv_sphere
 from clshade.timing import machine_description
 from gl_peer import PeerUnavailable
 from scaling import scene_file
-from vs_llvmpipe import compare_with_peer
+from vs_llvmpipe import compare_with_peer, device_arguments
 
 
 def target_scenes(folder: Path) -> list[tuple[str, Path]]:
@@ -61,15 +61,13 @@ def main() -> int:
     args = parser.parse_args()
     if args.frames < 1 or args.rounds < 1:
         parser.error("--frames and --rounds must be at least 1")
-    devices = [info for info in list_devices() if not info.is_simulator]
-    default = clshade.Renderer(clshade.default_scene(16, 16)).device.info
-    others = [info for info in devices if info.index != default.index]
-    lines = [f"machine: {machine_description(default.label)}",
+    devices = [choose_device(index) for index in device_arguments(["all"])]
+    lines = [f"machine: {machine_description(devices[0].label)}",
              f"times: medians of {args.rounds} rounds x {args.frames} frames, clshade and llvmpipe taking turns; "
              f"per round: the range of the rounds' own ratios", ""]
     with tempfile.TemporaryDirectory() as folder:
         runs = [("built-in, 640x480", None)] + target_scenes(Path(folder))
-        for info in [default] + others:
+        for info in devices:
             lines += [f"### {info.label}", "",
                       "| scene | method | clshade ms | llvmpipe ms | ratio | per round | SSIM |",
                       "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]

@@ -33,7 +33,7 @@ import clshade
 from clshade.device import ComputeDevice, list_devices
 from clshade.device_choice import choose_device
 from clshade.scenefile import parse_size
-from clshade.timing import frame_times_ms, machine_description
+from clshade.timing import frame_times_ms, machine_description, warm_up
 from gl_peer import PeerUnavailable   # the class only: the peer itself runs in a process of its own
 
 PEER = Path(__file__).resolve().parent / "gl_peer.py"
@@ -105,7 +105,7 @@ def compare_devices(scene_path: Optional[Path], size: Optional[str] = None, fram
 
 def stage_times(renderer: clshade.Renderer, method: str, frames: int) -> dict[str, float]:
     """Each stage's device time in ms, the median over `frames` frames after a warm-up, on a profiling queue."""
-    frame_times_ms(renderer, 1, method=method)
+    warm_up(lambda: renderer.render(dtype=np.uint8, method=method))
     samples: dict[str, list[float]] = {}
     for _ in range(frames):
         renderer.render(dtype=np.uint8, method=method)

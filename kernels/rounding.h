@@ -7,14 +7,7 @@
 
 #define ROUNDING_BIAS 0x1.0p23f
 
-/* v rounded, for |v| < 2^31 */
-int round_to_int(float v)
-{
-    float bias = v < 0.0f ? -ROUNDING_BIAS : ROUNDING_BIAS;
-    return convert_int(v > -ROUNDING_BIAS && v < ROUNDING_BIAS ? (v + bias) - bias : v);
-}
-
-/* round_to_int() in 8 lanes */
+/* v rounded in each of 8 lanes, for |v| < 2^31 */
 int8 round_to_int8(float8 v)
 {
     float8 bias = v < 0.0f ? (float8)-ROUNDING_BIAS : (float8)ROUNDING_BIAS;

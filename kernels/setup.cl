@@ -32,21 +32,11 @@ typedef struct {
     float z, inv_w;
 } screen_vertex_t;
 
-/* A crop's grid is the image's shifted by whole pixels, so that its pixels are the full image's bits. */
-screen_vertex_t to_screen(float4 c, const screen_tris_t *view)
-{
-    screen_vertex_t s;
-    s.inv_w = 1.0f / c.w;
-    float xs = (c.x * s.inv_w + 1.0f) * (0.5f * view->image_width);
-    float ys = (1.0f - c.y * s.inv_w) * (0.5f * view->image_height);   /* NDC y = +1 is the top row */
-    s.x = round_to_int(xs * (float)SUBPIXEL) - SUBPIXEL * view->origin.x;
-    s.y = round_to_int(ys * (float)SUBPIXEL) - SUBPIXEL * view->origin.y;
-    s.z = 0.5f * (c.z * s.inv_w + 1.0f);
-    return s;
-}
-
 #if SETUP_LANES != 8
 #error "SETUP_LANES must be 8"
+#endif
+#if CLIP_MAX_VERTICES > SETUP_LANES
+#error "a clipped polygon's vertices are projected in one set of lanes"
 #endif
 
 /* A value per lane, read one by one (.s[k]) or as a vector (.v): no vload8(), which PyPI's PoCL 3.0 calls */
@@ -60,23 +50,42 @@ typedef union {
     int8 v;
 } setup_ints;
 
-/* One vertex of each lane's triangle, in clip space */
+/* A vertex a lane, in clip space: one vertex of each lane's triangle, or a clipped polygon's vertices */
 typedef struct {
     setup_floats x, y, z, w;
 } clip_lanes_t;
 
-/* One vertex of each lane's triangle on the screen grid: to_screen() in lanes, the same operations in the same
- * order, so the same bits */
+void put_clip_lane(clip_lanes_t *c, int k, float4 p)
+{
+    c->x.s[k] = p.x;
+    c->y.s[k] = p.y;
+    c->z.s[k] = p.z;
+    c->w.s[k] = p.w;
+}
+
+/* The lanes not `inside` every clipping plane, whose w may be 0 or negative, made a vertex at the origin: its
+ * projection is finite, and unused */
+void keep_inside(clip_lanes_t *c, int8 inside)
+{
+    c->x.v = inside ? c->x.v : (float8)0.0f;
+    c->y.v = inside ? c->y.v : (float8)0.0f;
+    c->z.v = inside ? c->z.v : (float8)0.0f;
+    c->w.v = inside ? c->w.v : (float8)1.0f;
+}
+
+/* A vertex a lane, on the screen grid */
 typedef struct {
     setup_ints x, y;
     setup_floats z, inv_w;
 } screen_lanes_t;
 
+/* Clip space to the screen grid, for the 8 lanes at once. A crop's grid is the image's shifted by whole pixels, so
+ * that its pixels are the full image's bits. */
 void to_screen_lanes(const clip_lanes_t *c, const screen_tris_t *view, screen_lanes_t *s)
 {
     float8 inv_w = 1.0f / c->w.v;
     float8 xs = (c->x.v * inv_w + 1.0f) * (0.5f * view->image_width);
-    float8 ys = (1.0f - c->y.v * inv_w) * (0.5f * view->image_height);
+    float8 ys = (1.0f - c->y.v * inv_w) * (0.5f * view->image_height);   /* NDC y = +1 is the top row */
     s->x.v = round_to_int8(xs * (float)SUBPIXEL) - SUBPIXEL * view->origin.x;
     s->y.v = round_to_int8(ys * (float)SUBPIXEL) - SUBPIXEL * view->origin.y;
     s->z.v = 0.5f * (c->z.v * inv_w + 1.0f);
@@ -164,9 +173,15 @@ int set_up_clipped(const float4 c[3], int t, const screen_tris_t *out)
     clip_triangle(c, out->guard_x, out->guard_y, &poly);
     if (poly.count < 3)
         return 0;
+    /* the lanes past the polygon's last vertex repeat it */
+    clip_lanes_t pos;
+    for (int k = 0; k < SETUP_LANES; ++k)
+        put_clip_lane(&pos, k, poly.pos[min(k, poly.count - 1)]);
+    screen_lanes_t projected;
+    to_screen_lanes(&pos, out, &projected);
     screen_vertex_t screen[CLIP_MAX_VERTICES];
     for (int k = 0; k < poly.count; ++k)
-        screen[k] = to_screen(poly.pos[k], out);
+        screen[k] = lane_vertex(&projected, k);
     /* facing is the whole polygon's */
     long area = 0;
     for (int k = 1; k + 1 < poly.count; ++k)
@@ -250,25 +265,14 @@ __kernel void setup_triangles(frame_params_t frame,
     for (int k = 0; k < SETUP_LANES; ++k) {
         f[k] = faces[first + min(k, count - 1)];
         int vertex[3] = {f[k].x, f[k].y, f[k].z};
-        for (int v = 0; v < 3; ++v) {
-            float4 p = clip[vertex[v]];
-            c[v].x.s[k] = p.x;
-            c[v].y.s[k] = p.y;
-            c[v].z.s[k] = p.z;
-            c[v].w.s[k] = p.w;
-        }
+        for (int v = 0; v < 3; ++v)
+            put_clip_lane(&c[v], k, clip[vertex[v]]);
     }
     setup_ints place;
     place.v = lanes_place(c, out.guard_x, out.guard_y);
-    /* only the lanes inside every plane are projected here: the others' w may be 0 or negative, so they project
-     * a vertex at the origin instead, unused */
-    for (int v = 0; v < 3; ++v) {
-        int8 whole = place.v == INSIDE_ALL;
-        c[v].x.v = whole ? c[v].x.v : (float8)0.0f;
-        c[v].y.v = whole ? c[v].y.v : (float8)0.0f;
-        c[v].z.v = whole ? c[v].z.v : (float8)0.0f;
-        c[v].w.v = whole ? c[v].w.v : (float8)1.0f;
-    }
+    /* only the lanes inside every plane are projected here */
+    for (int v = 0; v < 3; ++v)
+        keep_inside(&c[v], place.v == INSIDE_ALL);
     screen_lanes_t screen[3];
     for (int v = 0; v < 3; ++v)
         to_screen_lanes(&c[v], &out, &screen[v]);
