@@ -106,7 +106,8 @@ FAULTS = [
     Fault("tile_border_off_by_one", "a large triangle's tile test stops one pixel column short of the tile's "
           "right border",
           "kernels/bin.h",
-          "x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);", "x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 2);"),
+          "x1 = SAMPLE_POINT(tx * TILE_W + TILE_W - 1, SAMPLE_HI);",
+          "x1 = SAMPLE_POINT(tx * TILE_W + TILE_W - 2, SAMPLE_HI);"),
     Fault("block_span_from_extent", "a small triangle's tiles counted from its width, not from the tiles its "
           "first and last pixels fall in (a tile border crossed by a narrow triangle is missed)",
           "kernels/bin.h",
@@ -115,6 +116,16 @@ FAULTS = [
     Fault("cull_inverted", "back-face culling removes the front faces",
           "kernels/setup.cl",
           "#define CULLED(area2) ((area2) > 0)", "#define CULLED(area2) ((area2) < 0)"),
+    # -- anti-aliasing (samples.h, shade.h, resolve.h) -----------------------------------------------------------
+    Fault("four_samples_on_a_regular_grid", "4 samples on the regular 2 x 2 grid's columns, not the rotated grid's",
+          "kernels/samples.h",
+          "__constant int SAMPLE_X[RASTER_LAYERS] = {96, 224, 32, 160",
+          "__constant int SAMPLE_X[RASTER_LAYERS] = {96, 224, 96, 224"),
+    Fault("multisample_share_per_triangle", "multisampling counts each triangle of a pixel once, whatever share of "
+          "its samples it covers",
+          "kernels/resolve.h",
+          "share[k] = has ? (float)group_count[g][k] / SAMPLES : 0.0f;",
+          "share[k] = has ? 1.0f / groups[k] : 0.0f;"),
     # -- per-pixel outputs and cameras (outputs.h, lighting.h) --------------------------------------------------
     Fault("output_bary_swapped", "the barycentrics output's b1 and b2 swapped",
           "kernels/outputs.h",
@@ -155,11 +166,11 @@ FAULTS = [
 # The fast subset, quickest and most telling first (-x stops a killed fault at its first failure): hand-computed
 # pixels, the raster rules, the guards written for this run, many meshes under every kind of matrix, coverage
 # against the reference rasterizer, every method, model and light rig against the reference, then the camera
-# forms and the per-pixel outputs against it. About three minutes unmutated on one device of a 2-core machine
+# forms, the per-pixel outputs and the anti-aliased samples against it. About three minutes unmutated on one device of a 2-core machine
 # (kernels cached); test_extremes (650 runs per device) is left out: no fault needs it.
 SUBSET = ["tests/test_equations.py", "tests/test_raster.py", "tests/test_fault_guards.py",
           "tests/test_many_meshes.py", "tests/test_watertight.py", "tests/test_against_reference.py",
-          "tests/test_cameras.py", "tests/test_outputs.py"]
+          "tests/test_cameras.py", "tests/test_outputs.py", "tests/test_samples.py"]
 
 # Loaded into the child pytest: records what it really imports, for the runner to check.
 PROBE = '''

@@ -1,16 +1,21 @@
-"""Speed against accuracy: every shading variant of each scene, timed and compared with the accurate image.
+"""Speed against accuracy: every shading variant of each scene, timed and compared with the ideal image.
 
-    python bench/tradeoff.py [SCENE.toml ...] [--out DIR] [--size 384x384] [--frames 10] [--device N]
-                             [--scheduler ADDRESS]
+    python bench/tradeoff.py [SCENE.toml ...] [--out DIR] [--size 384x384 [--size 1920x1080]] [--rounds 15]
+                             [--device N] [--scheduler ADDRESS]
 
 Without SCENE it draws the built-in scenes (DEFAULT_SCENES): a uv-sphere with a sharp highlight between vertices
 at three tessellations, a torus knot (Blinn-Phong) and a bumpy height field at a grazing angle. A variant is one
 choice of method x precision (float64 where the device has cl_khr_fp64) x math x renormalize (Phong shading
-only) x kernels; the model stays the scene's own. Per variant: the median ms of --frames frames of one reused
-Renderer (8-bit readback included, after a warm-up frame that builds the kernels), and SSIM, PSNR and max abs
-error of its float32 image against the float64 reference renderer (Phong shading, renormalized, the scene's
-model); the spheres also against the exact sphere (bench/exact_sphere.py). Writes to DIR (default bench-out):
-tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png and gouraud_vs_phong_<scene>.png.
+only) x kernels, the model staying the scene's own; and the accurate path of each method at 4 and 16 samples,
+supersampled and multisampled (ANTI_ALIASED). Timing: --rounds rounds in which every variant draws one frame in
+turn (8-bit readback included, each variant's kernels built first), the order rotated each round; a variant's
+ms is the median of its rounds, and its "x baseline" the median of its per-round ratios to the baseline's frame
+of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR and max abs error of its float32 image
+against the ideal image, the float64 reference renderer integrated over each pixel's area (IDEAL_GRID x
+IDEAL_GRID samples, Phong shading, renormalized, the scene's model); the spheres also against the exact sphere
+integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out; DIR/WxH with several sizes):
+tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png, gouraud_vs_phong_<scene>.png and
+silhouette_<scene>.png (a crop at 1, 4 and 16 samples beside the ideal image's).
 """
 from __future__ import annotations
 
@@ -30,7 +35,7 @@ import clshade
 from clshade.choose import candidates as variants, label   # the variants --min-ssim chooses from
 from clshade.meshes import make_mesh
 from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
-from clshade.reference import render_reference
+from clshade.reference import IDEAL_GRID, render_ideal
 from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
 from clshade.timing import machine_description, median_frame_ms, warm_up
@@ -39,10 +44,11 @@ from exact_sphere import exact_sphere
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
-COLUMNS = ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
-           "ms", "ssim", "psnr", "max_abs", "ssim_exact"]
+COLUMNS = ["scene", "method", "model", "precision", "math", "renormalize", "kernels", "samples", "sample_shading",
+           "ms", "x_baseline", "x_low", "x_high", "ssim", "psnr", "max_abs", "ssim_exact"]
 BASELINE = {"method": "phong", "precision": "float32", "math": "precise", "renormalize": True,
-            "kernels": "specialized"}               # the accurate default path: the "x baseline" column
+            "kernels": "specialized", "samples": 1, "sample_shading": "sample"}   # the accurate default path
+BOOTSTRAP = 2000                                    # resamples of the paired ratios' median, for its interval
 DPI = 72                                            # keeps each PNG well under 300 KB
 COLOURS = {"flat": "tab:green", "gouraud": "tab:orange", "phong": "tab:blue"}
 
@@ -103,52 +109,68 @@ def load_case(name: str) -> Case:
     return DEFAULT_SCENES[name]() if name in DEFAULT_SCENES else Case(Path(name).stem, clshade.load_scene(name))
 
 
-_renderers: dict[tuple[int, Optional[str]], tuple[Scene, clshade.Renderer]] = {}   # this process's (a worker's)
+def anti_aliased() -> list[dict]:
+    """Each method's accurate path at 4 and 16 samples, supersampled and (but flat, the same) multisampled."""
+    return [{**BASELINE, "method": method, "samples": samples, "sample_shading": shading}
+            for method in METHODS for samples in (4, 16)
+            for shading in (("sample",) if method == "flat" else ("sample", "pixel"))]
 
 
-def _renderer(scene: Scene, device: Optional[str]) -> clshade.Renderer:
-    """The process's Renderer of the scene, warmed up once; the scene held, so that its id stays its own."""
-    if (id(scene), device) not in _renderers:
-        renderer = clshade.Renderer(scene, device=device)
-        warm_up(lambda: renderer.render(dtype=np.uint8))     # once per scene; then each variant's first frame
-        _renderers.clear()
-        _renderers[id(scene), device] = (scene, renderer)
-    return _renderers[id(scene), device][1]
+def bench_variants(fp64: bool) -> list[dict]:
+    """The variants --min-ssim chooses from at one sample, then the anti-aliased ones."""
+    return [{**v, "samples": 1, "sample_shading": "sample"} for v in variants(fp64)] + anti_aliased()
 
 
-def has_fp64(scene: Scene, device: Optional[str]) -> bool:
-    return _renderer(scene, device).device.info.has_fp64
+def time_scene(scene: Scene, device: Optional[str], rounds: int) -> tuple[list[dict], list[list[float]],
+                                                                             list[np.ndarray], str]:
+    """Every variant of one scene, where it runs (here, or a Dask worker): (the variants, each one's frame ms per
+    round, each one's float32 image, the device's label). Each round draws one frame of every variant, in an order
+    rotated from round to round, so that slow spells of a shared machine fall on all of them alike."""
+    renderer = clshade.Renderer(scene, device=device)
+    chosen = bench_variants(renderer.device.info.has_fp64)
+    warm_up(lambda: renderer.render(dtype=np.uint8))
+    for v in chosen:                                    # each variant's kernels built before any round
+        renderer.render(dtype=np.uint8, **v)
+    times: list[list[float]] = [[] for _ in chosen]
+    for r in range(rounds):
+        for k in (np.arange(len(chosen)) + r) % len(chosen):
+            start = time.perf_counter()
+            renderer.render(dtype=np.uint8, **chosen[k])
+            times[k].append(1e3 * (time.perf_counter() - start))
+    images = [renderer.render(dtype=np.float32, **v) for v in chosen]
+    return chosen, times, images, renderer.device.info.label
 
 
-def cell(scene: Scene, variant: dict, frames: int, device: Optional[str]) -> tuple[float, np.ndarray, str]:
-    """One (scene, variant) cell, where it runs (here, or a Dask worker: then its frames all on that worker): the
-    median ms, the float32 image, the device's label."""
-    renderer = _renderer(scene, device)
-    ms = median_frame_ms(renderer, frames, warm_up_s=0.0, **variant)  # a frame to build the kernels, then the median
-    return ms, renderer.render(dtype=np.float32, **variant), renderer.device.info.label
+def paired_ratio(times: Sequence[float], base: Sequence[float]) -> tuple[float, float, float]:
+    """The median of the per-round ratios times / base, and its 95 % bootstrap interval."""
+    ratios = np.asarray(times) / np.asarray(base)
+    resampled = np.random.default_rng(0).choice(ratios, (BOOTSTRAP, len(ratios)))
+    low, high = np.quantile(np.median(resampled, axis=1), [0.025, 0.975])
+    return float(np.median(ratios)), float(low), float(high)
 
 
-def measure(case: Case, frames: int, device: Optional[str], client=None) -> tuple[list[dict], dict, str]:
+def measure(case: Case, rounds: int, device: Optional[str], client=None) -> tuple[list[dict], dict, str]:
     """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label. With
-    client (a dask.distributed Client), each cell is a task, timed on its worker."""
-    reference = render_reference(case.scene, method="phong", renormalize=True)     # once: it is slow
-    exact = exact_sphere(case.scene, *case.sphere) if case.sphere else None
-    rows, images = [], {"reference": reference}
+    client (a dask.distributed Client), the scene's rounds are one task, timed on its worker."""
     if client is None:
-        chosen = variants(has_fp64(case.scene, device))
-        cells = [cell(case.scene, v, frames, device) for v in chosen]
+        chosen, times, images_of, device_label = time_scene(case.scene, device, rounds)
     else:
-        scene = client.scatter(case.scene, broadcast=True)   # the scene travels to each worker once
-        chosen = variants(client.submit(has_fp64, scene, device, pure=False).result())
-        cells = client.gather([client.submit(cell, scene, v, frames, device, pure=False) for v in chosen])
-    device_label = cells[0][2]
-    for v, (ms, image, _) in zip(chosen, cells):
-        c = clshade.compare(image, reference)
-        rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": ms, "ssim": c.ssim,
-                     "psnr": c.psnr, "max_abs": c.max_abs,
-                     "ssim_exact": None if exact is None else clshade.compare(image, exact).ssim})
+        chosen, times, images_of, device_label = client.submit(time_scene, case.scene, device, rounds,
+                                                               pure=False).result()
+    ideal = render_ideal(case.scene, method="phong", renormalize=True)     # once: it is slow
+    exact = exact_sphere(case.scene, *case.sphere, grid=IDEAL_GRID) if case.sphere else None
+    rows, images = [], {"reference": ideal}
+    base = times[chosen.index(BASELINE)]
+    for v, ms, image in zip(chosen, times, images_of):
+        c = clshade.compare(image, ideal)
+        x, low, high = paired_ratio(ms, base)
+        rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": statistics.median(ms),
+                     "x_baseline": x, "x_low": low, "x_high": high, "ssim": c.ssim, "psnr": c.psnr,
+                     "max_abs": c.max_abs, "ssim_exact": None if exact is None else clshade.compare(image, exact).ssim})
         if {**BASELINE, "method": v["method"]} == v:
             images[v["method"]] = image
+        if {**BASELINE, "samples": v["samples"]} == v:
+            images[f"x{v['samples']}"] = image
     return rows, images, device_label
 
 
@@ -169,13 +191,18 @@ def write_csv(rows: list[dict], path: Path) -> None:
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
-        writer.writerows({**r, "ms": _fmt(r["ms"], 3), "ssim": _fmt(r["ssim"], 7), "psnr": _fmt(r["psnr"], 2),
-                          "max_abs": _fmt(r["max_abs"], 6), "ssim_exact": _fmt(r["ssim_exact"], 7)} for r in rows)
+        writer.writerows({**r, "ms": _fmt(r["ms"], 3), "x_baseline": _fmt(r["x_baseline"], 3),
+                          "x_low": _fmt(r["x_low"], 3), "x_high": _fmt(r["x_high"], 3), "ssim": _fmt(r["ssim"], 7),
+                          "psnr": _fmt(r["psnr"], 2), "max_abs": _fmt(r["max_abs"], 6),
+                          "ssim_exact": _fmt(r["ssim_exact"], 7)} for r in rows)
 
 
 CHANGES = [("baseline", {}), ("fast math", {"math": "fast"}), ("float64", {"precision": "float64"}),
            ("no renormalize", {"renormalize": False}), ("generic kernels", {"kernels": "generic"}),
-           ("Gouraud", {"method": "gouraud"}), ("flat", {"method": "flat"})]   # one option off the baseline
+           ("Gouraud", {"method": "gouraud"}), ("flat", {"method": "flat"}),
+           ("4 samples", {"samples": 4}), ("4 samples, multisampled", {"samples": 4, "sample_shading": "pixel"}),
+           ("16 samples", {"samples": 16}),
+           ("16 samples, multisampled", {"samples": 16, "sample_shading": "pixel"})]   # one option off the baseline
 
 
 PAIRS = [("fast / precise math", "math", "fast", "precise", METHODS),
@@ -197,19 +224,18 @@ def _row(rows: list[dict], **options) -> Optional[dict]:
     return next((r for r in rows if all(r[k] == x for k, x in options.items())), None)
 
 
-def _cells(r: dict, base: Optional[dict]) -> str:
-    return (f"| {r['ms']:.2f} | {_fmt(base and r['ms'] / base['ms'], 2)} | {r['ssim']:.6f} | {r['psnr']:.2f} "
-            f"| {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
+def _cells(r: dict) -> str:
+    return (f"| {r['ms']:.2f} | {r['x_baseline']:.2f} | {r['x_low']:.2f}-{r['x_high']:.2f} | {r['ssim']:.6f} "
+            f"| {r['psnr']:.2f} | {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
 
 
 def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str) -> None:
-    head, rule = "| ms | x baseline | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 6
+    head, rule = "| ms | x baseline | 95 % interval | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 7
     lines = ["# Speed against accuracy of the shading variants", "", header, "", "![Pareto plot](pareto.png)", "",
              "## One change from the baseline", "", "| scene | change " + head, "| --- | --- |" + rule]
     by_scene = {case.name: [r for r in rows if r["scene"] == case.name] for case in cases}
     for name, mine in by_scene.items():
-        base = _row(mine, **BASELINE)
-        lines += [f"| {name} | {change} " + _cells(r, base) for change, options in CHANGES
+        lines += [f"| {name} | {change} " + _cells(r) for change, options in CHANGES
                   if (r := _row(mine, **{**BASELINE, **options})) is not None]
     lines += ["", "## Time ratios of one option, all scenes", "",
               "Over every pair of variants that differ only in that option: robust to one noisy measurement.", "",
@@ -223,8 +249,9 @@ def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str)
         base = _row(mine, **BASELINE)
         lines += ["", f"## {case.name} ({sum(len(m.faces) for m in case.scene.meshes)} triangles, model "
                   f"{case.scene.shading.model})", "", "| variant " + head, "| --- |" + rule]
-        lines += [f"| {f'**{label(r)}**' if r is base else label(r)} " + _cells(r, base) for r in mine]
-        lines += ["", f"![Gouraud against Phong shading](gouraud_vs_phong_{case.name}.png)"]
+        lines += [f"| {f'**{label(r)}**' if r is base else label(r)} " + _cells(r) for r in mine]
+        lines += ["", f"![Gouraud against Phong shading](gouraud_vs_phong_{case.name}.png)",
+                  "", f"![A silhouette at 1, 4 and 16 samples and in the ideal image](silhouette_{case.name}.png)"]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -247,23 +274,34 @@ def _place_labels(ax, points, texts, size: float = 6.0) -> None:
                     arrowprops=dict(arrowstyle="-", lw=0.3, color="0.5", shrinkA=0, shrinkB=2) if dy else None)
 
 
+MARKERS = {1: "o", 4: "^", 16: "s"}                  # by samples per pixel
+
+
 def plot_pareto(rows: list[dict], cases: list[Case], path: Path) -> None:
-    """One panel per scene: ms against 1 - SSIM (log-log), every variant labelled, the frontier a step line."""
+    """One panel per scene: ms against 1 - SSIM (log-log), coloured by method, shaped by samples; the frontier a
+    step line, and only its variants and the baseline labelled, so that the labels stay readable."""
     fig, axes = plt.subplots(len(cases), 1, figsize=(11, 4.8 * len(cases)), dpi=DPI, squeeze=False)
     panels = []
     for ax, case in zip(axes[:, 0], cases):
         mine = [r for r in rows if r["scene"] == case.name]
         points = [(r["ms"], max(1.0 - r["ssim"], 1e-7)) for r in mine]     # clipped for the log scale
-        ax.scatter(*zip(*points), c=[COLOURS[r["method"]] for r in mine], s=12, zorder=3)
-        ax.step(*zip(*[points[k] for k in pareto(points)]), where="post", color="black", lw=0.8,
+        for samples, marker in MARKERS.items():
+            shown = [k for k, r in enumerate(mine) if r["samples"] == samples]
+            ax.scatter([points[k][0] for k in shown], [points[k][1] for k in shown], marker=marker, s=14,
+                       c=[COLOURS[mine[k]["method"]] for k in shown], zorder=3,
+                       label=f"{samples} sample{'s' if samples > 1 else ''} per pixel")
+        front = pareto(points)
+        ax.step(*zip(*[points[k] for k in front]), where="post", color="black", lw=0.8,
                 label="Pareto frontier (fastest for each accuracy)")
-        ax.set(xscale="log", yscale="log", title=f"{case.name} ({case.scene.shading.model} model)",
-               xlabel="ms per frame (median)", ylabel="1 - SSIM against the reference (clipped at 1e-7)")
+        ax.set(xscale="log", yscale="log", title=f"{case.name} ({case.scene.shading.model} model; colour: "
+               f"flat green, Gouraud orange, Phong blue)", xlabel="ms per frame (median of the rounds)",
+               ylabel="1 - SSIM against the ideal image (clipped at 1e-7)")
         ax.set_xlim(min(p[0] for p in points) / 1.1, max(p[0] for p in points) * 2.0)   # room for labels
         ax.set_ylim(5e-8, 10.0 * max(p[1] for p in points))                # room for labels
         ax.grid(True, which="major", lw=0.3)
         ax.legend(fontsize=7, loc="upper right")
-        panels.append((ax, points, [label(r) for r in mine]))
+        named = sorted(set(front) | {k for k, r in enumerate(mine) if all(r[key] == x for key, x in BASELINE.items())})
+        panels.append((ax, [points[k] for k in named], [label(mine[k]) for k in named]))
     fig.tight_layout()                  # before placing labels, which are placed in pixels
     for ax, points, texts in panels:
         _place_labels(ax, points, texts)
@@ -276,12 +314,12 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
     ssim, ssim_map = structural_similarity(images["gouraud"].astype(np.float64), ref, data_range=1.0,
                                            channel_axis=-1, full=True)
     fig, axes = plt.subplots(1, 4, figsize=(16, 4.3))
-    titles = ("Gouraud (f32, precise)", "Phong (f32, precise)", "reference (float64, Phong)")
+    titles = ("Gouraud (f32, precise)", "Phong (f32, precise)", "ideal image (float64, Phong, area-integrated)")
     for ax, title, image in zip(axes, titles, (images["gouraud"], images["phong"], ref)):
         ax.imshow(np.clip(image, 0.0, 1.0), interpolation="nearest")
         ax.set_title(title, fontsize=9)
     shown = axes[3].imshow(ssim_map.mean(axis=-1), cmap="magma", vmin=0.0, vmax=1.0, interpolation="nearest")
-    axes[3].set_title(f"SSIM map, Gouraud vs reference (mean {ssim:.4f})", fontsize=9)
+    axes[3].set_title(f"SSIM map, Gouraud vs the ideal image (mean {ssim:.4f})", fontsize=9)
     fig.colorbar(shown, ax=axes[3], fraction=0.046)
     for ax in axes:
         ax.set_axis_off()
@@ -291,10 +329,37 @@ def plot_gouraud_vs_phong(case: Case, images: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def run(scenes: Sequence[str], size: tuple[int, int], frames: int, out_dir: Path | str,
+CROP = 24   # px: the silhouette crops' side
+
+
+def plot_silhouette(case: Case, images: dict, path: Path) -> None:
+    """The accurate path at 1, 4 and 16 samples and the ideal image, cropped where anti-aliasing changes the
+    most along slanted edges (where the stair-steps show), each pixel drawn as a block."""
+    gy, gx = np.gradient(images["reference"].sum(axis=-1))
+    slant = 2.0 * np.abs(gx * gy) / (gx * gx + gy * gy + 1e-12)     # 1 on a 45-degree edge, 0 on an axis
+    change = np.abs(images["x16"] - images["x1"]).sum(axis=-1) * slant
+    table = np.pad(change.cumsum(0).cumsum(1), ((1, 0), (1, 0)))    # each CROP x CROP window's sum
+    sums = table[CROP:, CROP:] - table[:-CROP, CROP:] - table[CROP:, :-CROP] + table[:-CROP, :-CROP]
+    y0, x0 = np.unravel_index(np.argmax(sums), sums.shape)
+    fig, axes = plt.subplots(1, 4, figsize=(12, 3.4))
+    for ax, (key, title) in zip(axes, (("x1", "1 sample"), ("x4", "4 samples"), ("x16", "16 samples"),
+                                       ("reference", f"ideal ({IDEAL_GRID} x {IDEAL_GRID} samples, float64)"))):
+        crop = np.clip(images[key][y0:y0 + CROP, x0:x0 + CROP], 0.0, 1.0)
+        ssim = "" if key == "reference" else f", SSIM {clshade.compare(images[key], images['reference']).ssim:.5f}"
+        ax.imshow(crop, interpolation="nearest")
+        ax.set_title(title + ssim, fontsize=9)
+        ax.set_axis_off()
+    fig.suptitle(f"{case.name}: pixels ({x0}, {y0}) to ({x0 + CROP - 1}, {y0 + CROP - 1}), Phong shading, f32",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI, pil_kwargs={"optimize": True})
+    plt.close(fig)
+
+
+def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path | str,
         device: Optional[str] = None, client=None) -> list[dict]:
-    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files, the
-    cells as tasks of `client` (a dask.distributed Client) where given. Returns the CSV's rows as dicts
+    """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files, each
+    scene's rounds a task of `client` (a dask.distributed Client) where given. Returns the CSV's rows as dicts
     (ssim_exact None where no exact image applies)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -302,15 +367,19 @@ def run(scenes: Sequence[str], size: tuple[int, int], frames: int, out_dir: Path
     for name in scenes:
         case = load_case(name)
         case = replace(case, scene=case.scene.with_options(size=size))
-        case_rows, images, device_label = measure(case, frames, device, client)
+        case_rows, images, device_label = measure(case, rounds, device, client)
         cases, rows = cases + [case], rows + case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
+        plot_silhouette(case, images, out_dir / f"silhouette_{case.name}.png")
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
-    header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; ms: median of {frames} frames "
-              f"per variant (one Renderer reused, 8-bit readback included, after a warm-up frame). SSIM, PSNR, max "
-              f"abs: the float32 image against the float64 reference renderer (Phong shading, renormalized, the "
-              f"scene's model); SSIM vs exact: against the ray-cast sphere. Bold: the baseline (the accurate "
-              f"default path). Run time {time.perf_counter() - start:.0f} s.")
+    header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; {rounds} rounds, each "
+              f"drawing one frame of every variant in turn (one Renderer reused, 8-bit readback included, kernels "
+              f"built first); ms: a variant's median; x baseline: the median of its per-round ratios to the "
+              f"baseline's frame, with a 95 % bootstrap interval. SSIM, PSNR, max abs: the float32 image against "
+              f"the ideal image (the float64 reference integrated over each pixel, {IDEAL_GRID} x {IDEAL_GRID} "
+              f"samples, Phong shading, renormalized, the scene's model); SSIM vs exact: against the ray-cast "
+              f"sphere integrated the same way. Bold: the baseline (the accurate default path, one sample). Run "
+              f"time {time.perf_counter() - start:.0f} s.")
     write_csv(rows, out_dir / "tradeoff.csv")
     write_markdown(rows, cases, out_dir / "tradeoff.md", header)
     plot_pareto(rows, cases, out_dir / "pareto.png")
@@ -321,14 +390,15 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenes", nargs="*", metavar="SCENE", help="scene TOML files (default: the built-in scenes)")
     parser.add_argument("--out", type=Path, default=Path("bench-out"))
-    parser.add_argument("--size", default="384x384", help="WxH (default 384x384)")
-    parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--size", action="append", help="WxH (default 384x384); given again, each size is "
+                        "measured in turn and written to OUT/WxH")
+    parser.add_argument("--rounds", type=int, default=15, help="frames per variant, one a round (default 15)")
     parser.add_argument("--device", help="an index or part of a name, as `clshade info` lists them")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler: each (scene, variant) cell is a "
-                        "task, its frames timed on its worker (docs/distributed.md)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler: each scene's rounds are a task, "
+                        "timed on its worker (docs/distributed.md)")
     args = parser.parse_args(argv)
     try:
-        size = parse_size(args.size)
+        sizes = [parse_size(size) for size in args.size or ["384x384"]]
     except clshade.SceneError as error:
         parser.error(str(error))
     client = None
@@ -339,11 +409,13 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
         except clshade.UsageError as error:
             parser.error(str(error))
     try:
-        run(args.scenes or list(DEFAULT_SCENES), size, args.frames, args.out, args.device, client)
+        for size in sizes:
+            out = args.out / f"{size[0]}x{size[1]}" if len(sizes) > 1 else args.out
+            run(args.scenes or list(DEFAULT_SCENES), size, args.rounds, out, args.device, client)
+            print(f"wrote {out}/tradeoff.md, tradeoff.csv, pareto.png")
     finally:
         if client is not None:
             client.close()
-    print(f"wrote {args.out}/tradeoff.md, tradeoff.csv, pareto.png")
 
 
 if __name__ == "__main__":

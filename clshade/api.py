@@ -20,14 +20,16 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
            size: Optional[tuple[int, int]] = None, dtype: type = np.float32, device: Optional[str] = None,
            cull: Optional[str] = None, precision: Optional[str] = None, math: Optional[str] = None,
            renormalize: Optional[bool] = None, kernels: Optional[str] = None,
+           samples: Optional[int] = None, sample_shading: Optional[str] = None,
            min_ssim: Optional[float] = None,
            outputs: Union[None, str, Sequence[str]] = None) -> Union[np.ndarray, Frame]:
     """Renders a scene (or a scene file) once.
 
     Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit values;
     with outputs (names of per-pixel outputs: docs/outputs.md), a clshade.Frame of exactly those instead.
-    size=(width, height) replaces the output size (fov_y stays, the aspect follows). The other keywords
-    override the scene's `[shading]` table; None keeps the scene's value. device: see clshade.device.
+    size=(width, height) replaces the output size (fov_y stays, the aspect follows), samples (1, 4 or 16) its
+    `[output] samples` (anti-aliasing). The other keywords override the scene's `[shading]` table; None keeps
+    the scene's value. device: see clshade.device.
     min_ssim=S instead picks method, precision, math, renormalize and kernels: the fastest variant whose SSIM
     against the accurate image meets S on a probe of this scene (clshade.choose; the choice is logged to the
     "clshade" logger at INFO level).
@@ -36,7 +38,8 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         outputs = validate_outputs(outputs)   # before anything is built
     scene = scene_or_path if isinstance(scene_or_path, Scene) else load_scene(scene_or_path)
     scene = scene.with_options(size=size, method=method, model=model, cull=cull, precision=precision, math=math,
-                               renormalize=renormalize, kernels=kernels)
+                               renormalize=renormalize, kernels=kernels, samples=samples,
+                               sample_shading=sample_shading)
     if min_ssim is not None:
         given = [name for name, value in dict(method=method, precision=precision, math=math,
                                               renormalize=renormalize, kernels=kernels).items() if value is not None]

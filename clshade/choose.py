@@ -64,10 +64,14 @@ class Choice:
 
 
 def label(options: dict) -> str:
-    """A variant's short name: phong/f32/fast/renorm/spec (flat and Gouraud have no renormalize part)."""
+    """A variant's short name: phong/f32/fast/renorm/spec (flat and Gouraud have no renormalize part), and with
+    samples x4s or x16p (supersampled or multisampled)."""
     parts = [options["method"], "f32" if options["precision"] == "float32" else "f64", options["math"]]
     parts += ["renorm" if options["renormalize"] else "raw"] if options["method"] == "phong" else []
-    return "/".join(parts + ["spec" if options["kernels"] == "specialized" else "gen"])
+    parts.append("spec" if options["kernels"] == "specialized" else "gen")
+    if int(options.get("samples", 1)) > 1:
+        parts.append(f"x{options['samples']}{options.get('sample_shading', 'sample')[0]}")
+    return "/".join(parts)
 
 
 def candidates(has_fp64: bool) -> list[dict]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from clshade.errors import ClshadeError, UsageError
 from clshade.outputs import OUTPUTS, validate_outputs
-from clshade.scene import CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS
+from clshade.scene import CULLS, KERNELS, MATHS, METHODS, MODELS, PRECISIONS, SAMPLE_COUNTS, SAMPLE_SHADINGS
 
 EXIT_USAGE = 2
 
@@ -94,6 +94,12 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--renormalize", action=argparse.BooleanOptionalAction, default=None,
                         help="renormalize interpolated normals per fragment (Phong shading)")
     parser.add_argument("--kernels", choices=KERNELS)
+    parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS,
+                        help="samples per pixel: above 1 the colour is anti-aliased (the other outputs stay at the "
+                             "pixel centre)")
+    parser.add_argument("--sample-shading", choices=SAMPLE_SHADINGS,
+                        help="with --samples above 1: light every sample (sample), or each triangle once per pixel "
+                             "(pixel: multisampling, cheaper)")
     parser.add_argument("--device", help="OpenCL device index or name part (see `clshade info`)")
 
 
@@ -145,7 +151,8 @@ def _render(args: argparse.Namespace) -> None:
     outputs = None if args.outputs is None else tuple(args.outputs) + (("color",) if wants_color else ())
     rendered = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
                       precision=args.precision, math=args.math, renormalize=args.renormalize,
-                      kernels=args.kernels, min_ssim=args.min_ssim, outputs=outputs)
+                      kernels=args.kernels, samples=args.samples, sample_shading=args.sample_shading,
+                      min_ssim=args.min_ssim, outputs=outputs)
     frame = None if outputs is None else rendered
     image = rendered if frame is None else frame["color"] if "color" in frame else None
     if args.output is not None:
@@ -208,7 +215,8 @@ def _batch(args: argparse.Namespace) -> int:
     # everything is read and checked here, before a cluster is asked for or a task is sent
     scene = default_scene() if args.scene is None else load_scene(args.scene)
     options = {name: getattr(args, name) for name in ("method", "model", "cull", "precision", "math",
-                                                      "renormalize", "kernels") if getattr(args, name) is not None}
+                                                      "renormalize", "kernels", "samples", "sample_shading")
+               if getattr(args, name) is not None}
     if args.size is not None:
         options["size"] = parse_size(args.size)
     scene = scene.with_options(**options)

@@ -105,10 +105,10 @@ class Renderer:
             return self._variants[key]
         except (KeyError, TypeError):   # TypeError: an unhashable option, which the checks below refuse
             pass
-        shading = self.scene.with_options(**options).shading
+        scene = self.scene.with_options(**options)
         if np.dtype(dtype) not in (np.dtype(np.uint8), np.dtype(np.float32)):
             raise UsageError(f"dtype: expected numpy.float32 or numpy.uint8, got {np.dtype(dtype)}")
-        variant = Variant.of(self.scene, shading, "uint8" if np.dtype(dtype) == np.uint8 else "float32")
+        variant = Variant.of(scene, scene.shading, "uint8" if np.dtype(dtype) == np.uint8 else "float32")
         if variant.precision == "float64" and not self.device.info.has_fp64:
             raise DeviceError(f"precision float64: {self.device.info.label} has no cl_khr_fp64")
         if len(self._variants) >= VARIANT_CACHE_SIZE:
@@ -123,7 +123,9 @@ class Renderer:
         Returns (height, width, 3): float32 linear RGB in [0, 1], or with dtype=numpy.uint8 the PNG's 8-bit
         values. outputs: names of per-pixel outputs (clshade.outputs.OUTPUTS; docs/outputs.md): a Frame of
         exactly those instead, "color" among them only when asked. Keyword options override the scene's
-        `[shading]` table for this frame (cull, precision, math, renormalize, kernels).
+        `[shading]` table for this frame (cull, precision, math, renormalize, kernels, sample_shading), and
+        samples its `[output] samples` (1, 4 or 16: the colour anti-aliased; the other outputs stay at the pixel
+        centre).
         """
         if "size" in options:
             raise UsageError("size: a Renderer draws one size; make a Renderer of scene.with_options(size=...)")

@@ -25,8 +25,10 @@ CULLS = ("none", "back")
 PRECISIONS = ("float32", "float64")
 MATHS = ("precise", "fast")
 KERNELS = ("specialized", "generic")
+SAMPLE_SHADINGS = ("sample", "pixel")
 SHADING_CHOICES = {"method": METHODS, "model": MODELS, "cull": CULLS, "precision": PRECISIONS, "math": MATHS,
-                   "kernels": KERNELS}
+                   "kernels": KERNELS, "sample_shading": SAMPLE_SHADINGS}
+SAMPLE_COUNTS = (1, 4, 16)
 
 MAX_SIDE = 16384          # px: output width and height, each 1 ..= MAX_SIDE
 MAX_PIXELS = 2 ** 26      # px: width * height
@@ -37,6 +39,7 @@ class Output:
     width: int
     height: int
     background: Vec3 = (0.0, 0.0, 0.0)
+    samples: int = 1       # per pixel (SAMPLE_COUNTS): above 1 the colour is their mean, anti-aliased
 
 
 PROJECTIONS = ("perspective", "orthographic")
@@ -126,6 +129,9 @@ class Shading:
     math: Literal["precise", "fast"] = "precise"
     renormalize: bool = True
     kernels: Literal["specialized", "generic"] = "specialized"
+    # with output.samples above 1: "sample" lights every sample (supersampling, the definition), "pixel" each
+    # triangle once per pixel at the mean of the samples it covers (multisampling)
+    sample_shading: Literal["sample", "pixel"] = "sample"
 
 
 @dataclass(frozen=True)
@@ -196,13 +202,16 @@ class Scene:
     def name(self) -> str:
         return self.path.name if self.path is not None else "<scene>"
 
-    def with_options(self, *, size: Optional[tuple[int, int]] = None, **shading: object) -> "Scene":
-        """A copy with the output size and/or `[shading]` options replaced (None values are ignored)."""
+    def with_options(self, *, size: Optional[tuple[int, int]] = None, samples: Optional[int] = None,
+                     **shading: object) -> "Scene":
+        """A copy with the output size, samples and/or `[shading]` options replaced (None values are ignored)."""
         scene = self
         if size is not None:
             width, height = validate_size(self.name, size)
             camera = resized_camera(scene.camera, (scene.output.width, scene.output.height), (width, height))
             scene = replace(scene, output=replace(scene.output, width=width, height=height), camera=camera)
+        if samples is not None:
+            scene = replace(scene, output=replace(scene.output, samples=validate_samples(self.name, samples)))
         chosen = {k: v for k, v in shading.items() if v is not None}
         if chosen:
             scene = replace(scene, shading=validate_shading(self.name, {**self.shading.__dict__, **chosen},
@@ -231,6 +240,14 @@ def validate_size(scene_name: str, size: Any, key_prefix: str = "option size.") 
         raise checks.error(scene_name, f"{width_key} * {height_key}",
                            f"must be <= 2^26 = {MAX_PIXELS} pixels, got {width} * {height} = {width * height}")
     return width, height
+
+
+def validate_samples(scene_name: str, value: Any, key: str = "option samples") -> int:
+    """Samples per pixel: 1, 4 or 16. key names it in messages: "output.samples" in a scene file."""
+    samples = checks.integer(scene_name, key, value)
+    if samples not in SAMPLE_COUNTS:
+        raise checks.error(scene_name, key, f"must be 1, 4 or 16, got {samples}")
+    return samples
 
 
 def validate_shading(scene_name: str, table: dict, key_prefix: str = "shading.") -> Shading:

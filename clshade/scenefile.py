@@ -24,13 +24,13 @@ from clshade.meshes import NORMALS, check_matrix, make_mesh, normalize_rows, rea
 # the size and [shading] checks live with the Scene, whose with_options() uses them; the file's output and
 # [shading] tables are read with them too, and callers find them here beside the other validators
 from clshade.scene import (PROJECTIONS, Camera, Light, Material, Mesh, Output, Scene, Vec3, opencv_camera,
-                           validate_shading, validate_size)
+                           validate_samples, validate_shading, validate_size)
 
 MIN_UP_SINE = 1e-6        # |unit(up) x unit(target - eye)| must be at least this
 MAX_ROTATION_ERROR = 1e-6   # every entry of |R R^T - I| of camera.world_to_camera must be at most this
 
 _TOP_KEYS = ("output", "camera", "shading", "mesh", "light")
-_OUTPUT_KEYS = ("width", "height", "background")
+_OUTPUT_KEYS = ("width", "height", "background", "samples")
 # The keys of each [camera] form. OpenCV's is the form of a table with intrinsics or world_to_camera; otherwise
 # `projection` says which. eye, target and up of an OpenCV Camera are derived, so they are no keys of its form.
 _CAMERA_FORMS = {
@@ -117,9 +117,10 @@ def validate_built_scene(scene: Scene) -> Scene:
     if len(background) != 3 or not all(read.is_number(c) and 0.0 <= c <= 1.0 for c in background):
         raise read.error(scene.name, "output.background",
                          f"expected 3 numbers in [0, 1], got {read.show(background)}")
+    samples = validate_samples(scene.name, scene.output.samples, "output.samples")
     if not scene.meshes:
         raise read.error(scene.name, "mesh", "at least one mesh is required")
-    return replace(scene, output=Output(width, height, tuple(float(c) for c in background)),
+    return replace(scene, output=Output(width, height, tuple(float(c) for c in background), samples),
                    camera=validate_camera(scene.name, scene.camera),
                    lights=validate_lights(scene.name, scene.lights),
                    shading=validate_shading(scene.name, dict(scene.shading.__dict__)))
@@ -144,14 +145,15 @@ def _output(name: str, table: dict) -> Output:
     read.check_keys(name, "output.", table, _OUTPUT_KEYS)
     size = (read.required(name, "output.", table, "width"), read.required(name, "output.", table, "height"))
     width, height = validate_size(name, size, key_prefix="output.")
+    samples = validate_samples(name, table["samples"], "output.samples") if "samples" in table else 1
     if "background" not in table:
-        return Output(width, height)
+        return Output(width, height, samples=samples)
     background = read.vec3(name, "output.background", table["background"])
     for i, channel in enumerate(background):
         if not 0.0 <= channel <= 1.0:
             raise read.error(name, f"output.background[{i}]",
                              f"must be in [0, 1], got {read.show(table['background'][i])}")
-    return Output(width, height, background)
+    return Output(width, height, background, samples)
 
 
 def camera_from_table(name: str, table: Any) -> Camera:

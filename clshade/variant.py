@@ -39,12 +39,18 @@ class Variant:
     specular: bool = True                        # False: no ks or I_s is above 0, specular compiled out
     ambient: bool = True                         # False: no ambient light, ambient term compiled out
     orthographic: bool = False                   # the camera's v is one vector (its eye is at infinity)
+    samples: int = 1                             # per pixel, of the colour image
+    sample_shading: str = "sample"               # "pixel": multisampling (flat shading's colours are the same)
 
     @classmethod
     def of(cls, scene: Scene, shading: Shading, output: str) -> "Variant":
+        samples = scene.output.samples
+        # multisampling lights a triangle once per pixel: flat shading does so at every sample anyway
+        multisample = samples > 1 and shading.sample_shading == "pixel" and shading.method != "flat"
         base = cls(shading.method, shading.model, shading.cull, shading.precision, shading.math,
                    shading.renormalize, shading.kernels, output,
-                   orthographic=scene.camera.projection == "orthographic")
+                   orthographic=scene.camera.projection == "orthographic", samples=samples,
+                   sample_shading="pixel" if multisample else "sample")
         direct = [light for light in scene.lights if light.type != "ambient"]
         if shading.kernels != "specialized" or len(direct) > MAX_SPECIALIZED_LIGHTS:
             return base
@@ -92,11 +98,14 @@ class Variant:
         options = self._common()
         if self.cull == "back":
             options.append("-DCULL_BACK")
-        return options + [f"-DSETUP_LANES={SETUP_LANES}"] + self._tiles()
+        return options + [f"-DSETUP_LANES={SETUP_LANES}"] + self._tiles() + self._samples()
 
     def light_options(self) -> list[str]:
         """light.cl's, which lights Gouraud shading's vertices and flat shading's triangles."""
         return self._common() + [f"-DLANES={self.shade_lanes}"] + self._lighting()
+
+    def _samples(self) -> list[str]:
+        return [f"-DSAMPLES={self.samples}"] if self.samples > 1 else []
 
     @staticmethod
     def _tiles() -> list[str]:
@@ -109,7 +118,10 @@ class Variant:
         if writes == COVERAGE_COUNT:
             return options + ["-DCOVERAGE_COUNT"]
         if "color" in writes:
-            options += ["-DOUTPUT_COLOR", *self.shade_options()]
+            # the other outputs stay at the pixel centre: without a colour image, one sample
+            options += ["-DOUTPUT_COLOR", *self.shade_options(), *self._samples()]
+            if self.sample_shading == "pixel":
+                options.append("-DSAMPLE_SHADING_PIXEL")
         options += [f"-DOUTPUT_{name.upper()}={plane}" for name, plane in plane_layout(writes).items()]
         if "normal" in writes and self.method == "flat":
             options.append("-DFACE_NORMALS")

@@ -41,7 +41,7 @@ void bin_in_tile(int tile, int slot, int front, const bins_t *bins)
         bins->lists[entry] = slot;
 }
 
-/* Can the tile's pixel centres [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
+/* Can the tile's samples [x0, x1] x [y0, y1] (grid units) lie inside the edge? Tests the corner where
  * E is largest; E is linear, so if it is negative there it is negative on the whole tile. */
 int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
 {
@@ -52,8 +52,8 @@ int tile_touches_edge(const edge_t *e, long x0, long y0, long x1, long y1)
 
 int tile_touches_triangle(const edge_t e[3], int tx, int ty)
 {
-    long x0 = PIXEL_CENTER(tx * TILE_W), x1 = PIXEL_CENTER(tx * TILE_W + TILE_W - 1);
-    long y0 = PIXEL_CENTER(ty * TILE_H), y1 = PIXEL_CENTER(ty * TILE_H + TILE_H - 1);
+    long x0 = SAMPLE_POINT(tx * TILE_W, SAMPLE_LO), x1 = SAMPLE_POINT(tx * TILE_W + TILE_W - 1, SAMPLE_HI);
+    long y0 = SAMPLE_POINT(ty * TILE_H, SAMPLE_LO), y1 = SAMPLE_POINT(ty * TILE_H + TILE_H - 1, SAMPLE_HI);
     return tile_touches_edge(&e[0], x0, y0, x1, y1) && tile_touches_edge(&e[1], x0, y0, x1, y1) &&
            tile_touches_edge(&e[2], x0, y0, x1, y1);
 }

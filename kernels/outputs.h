@@ -5,18 +5,13 @@
  *   OUTPUT_DEPTH, OUTPUT_NORMAL, OUTPUT_POSITION, OUTPUT_BARYCENTRICS: floats, stored by their bits;
  *   OUTPUT_TRIANGLE_ID, OUTPUT_MESH_ID, OUTPUT_MASK: ints.
  * FACE_NORMALS: the normal output is the face normal (flat shading's), else the interpolated vertex normal,
- * renormalized, as Phong shading lights with it. */
+ * renormalized, as Phong shading lights with it. samples.h defines PER_PIXEL_OUTPUTS from these. */
 #ifndef CLSHADE_OUTPUTS_H
 #define CLSHADE_OUTPUTS_H
 
 #include "hints.h"
 #include "inputs.h"
 #include "tile.h"
-
-#if defined(OUTPUT_DEPTH) || defined(OUTPUT_NORMAL) || defined(OUTPUT_POSITION) || defined(OUTPUT_BARYCENTRICS) || \
-    defined(OUTPUT_TRIANGLE_ID) || defined(OUTPUT_MESH_ID) || defined(OUTPUT_MASK)
-#define PER_PIXEL_OUTPUTS
-#endif
 
 #define INFINITY_BITS 0x7f800000   /* +inf as int bits: -cl-fast-relaxed-math may assume no float is infinite */
 
@@ -93,8 +88,8 @@ ALWAYS_INLINE void write_outputs(const tile_t *tile, int x_first, int y_first, i
     int n_pixels = in->region_size.x * in->region_size.y;
     for (int row = y_first; row <= y_last; ++row)
         for (int x = x_first; x <= x_last; ++x)
-            write_pixel_outputs(tile, row - y_first, x - x_first, in, planes, row * in->region_size.x + x,
-                                n_pixels);
+            write_pixel_outputs(tile, LAYER_ROW(CENTER_LAYER, row - y_first), x - x_first, in, planes,
+                                row * in->region_size.x + x, n_pixels);
 }
 
 #endif

@@ -1,12 +1,12 @@
-/* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test,
- * into the tile's visibility buffer (tile.h), which stage 5 (shade.h) then colours, each pixel once, and
- * outputs.h writes the per-pixel outputs of (or debug_output.h its coverage counts).
+/* Stage 4, rasterization: scanline traversal of each binned triangle's rows inside a tile, with a depth test at
+ * each sample (samples.h), into the tile's visibility buffer (tile.h), which stage 5 (shade.h) then colours,
+ * each pixel once, and outputs.h writes the per-pixel outputs of (or debug_output.h its coverage counts).
  * One work-item per tile, its visibility buffer in private memory: tiles run in parallel and none writes
  * another's pixels, and nothing of the buffer goes through global memory. A triangle is walked only over the
  * tile rows and columns its bounding box spans, eight pixels of a row at a time in vector lanes, so that a CPU
  * compiler maps them to SIMD instructions.
- * Build options: TILE_W (a multiple of 8), TILE_H; OUTPUT_COLOR and shade.h's, outputs.h's; or COVERAGE_COUNT
- * (debug_output.h). */
+ * Build options: TILE_W (a multiple of 8), TILE_H; SAMPLES; OUTPUT_COLOR and shade.h's, outputs.h's; or
+ * COVERAGE_COUNT (debug_output.h). */
 #include "hints.h"
 #include "masks.h"
 #include "raster_tri.h"
@@ -32,7 +32,7 @@ typedef float8 chunk_float;
 #define LANE_INDEX ((chunk_int)(0, 1, 2, 3, 4, 5, 6, 7))
 
 /* A triangle whose bounding box is below B = 7 * 2^12 grid units (112 px) each way is small: draw_small() evaluates
- * its edge functions at most 8 px left or right of the box and a pixel below it, where a vertex's offset is at most
+ * its edge functions at samples at most 8 px left or right of the box and a pixel below it, where a vertex's offset is at most
  * B + 2048 across and B + 256 down, so they stay below 2 B^2 + 2304 B < 1.8 * 2^30 in magnitude, exact in int
  * lanes. */
 #define SMALL_EXTENT (7 << 12)
@@ -48,7 +48,7 @@ typedef float8 chunk_float;
 float farthest_depth(const tile_t *tile)
 {
     chunk_float farthest = (chunk_float)0.0f;
-    for (int r = 0; r < TILE_H; ++r)
+    for (int r = 0; r < BAND_H * RASTER_LAYERS; ++r)
         for (int c = 0; c < TILE_W; c += CHUNK)
             farthest = max(farthest, ROW_CHUNK(tile->z[r], c));
     float4 of_halves = max(farthest.lo, farthest.hi);
@@ -76,9 +76,9 @@ typedef struct {
 #endif
 } drawn_tri_t;
 
-/* Depth-tests the chunk at row r, column c of the tile against the triangle and keeps the winners with their
- * perspective-correct barycentrics. e0, e1, e2: the unbiased edge values at the lanes' pixel centres; covered:
- * the lanes inside the triangle, by the exact integer test. */
+/* Depth-tests the chunk at row r, column c of the visibility buffer against the triangle and keeps the winners
+ * with their perspective-correct barycentrics. e0, e1, e2: the unbiased edge values at the lanes' samples;
+ * covered: the lanes inside the triangle, by the exact integer test. */
 ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, chunk_float e0, chunk_float e1,
                               chunk_float e2, chunk_int covered)
 {
@@ -119,20 +119,21 @@ ALWAYS_INLINE void draw_chunk(tile_t *tile, int r, int c, const drawn_tri_t *t, 
 }
 
 /* A small triangle: edge values in int lanes, stepped exactly from row to row, over the chunks of its
- * bounding box's columns. Every chunk is depth-tested, covered or not: skipping those no lane of which is covered
- * mispredicts often enough to cost more. */
-void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
-                int col_first, int col_last)
+ * bounding box's columns, at each pixel's sample at `offset`; image row `row` is buffer row row + row_base.
+ * Every chunk is depth-tested, covered or not: skipping those no lane of which is covered mispredicts often
+ * enough to cost more. */
+void draw_small(tile_t *tile, const drawn_tri_t *t, int x_first, int row_base, int row_first, int row_last,
+                int col_first, int col_last, int2 offset)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
-        long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
+        long px = SAMPLE_POINT(x_first + c, offset.x), py = SAMPLE_POINT(row_first, offset.y);
         chunk_int e0 = (int)edge_value(&t->e[0], px, py) - (int)(SUBPIXEL * t->e[0].dy) * LANE_INDEX;
         chunk_int e1 = (int)edge_value(&t->e[1], px, py) - (int)(SUBPIXEL * t->e[1].dy) * LANE_INDEX;
         chunk_int e2 = (int)edge_value(&t->e[2], px, py) - (int)(SUBPIXEL * t->e[2].dy) * LANE_INDEX;
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = (e0 + (int)t->e[0].bias >= 0) & (e1 + (int)t->e[1].bias >= 0) &
                                 (e2 + (int)t->e[2].bias >= 0);
-            draw_chunk(tile, row - y_first, c, t, convert_float8(e0), convert_float8(e1), convert_float8(e2),
+            draw_chunk(tile, row + row_base, c, t, convert_float8(e0), convert_float8(e1), convert_float8(e2),
                        covered);
             e0 += (int)(SUBPIXEL * t->e[0].dx);
             e1 += (int)(SUBPIXEL * t->e[1].dx);
@@ -165,7 +166,7 @@ chunk_float float_of_long_chunk(long_chunk e)
                          (float)e.hi.s1, (float)e.hi.s2, (float)e.hi.s3);
 }
 
-/* The edge's values at the chunk's eight pixel centres from (px, py) rightwards */
+/* The edge's values at the chunk's eight samples from (px, py) rightwards */
 long_chunk edge_chunk(const edge_t *e, long px, long py)
 {
     long first = edge_value(e, px, py), step = SUBPIXEL * e->dy;
@@ -174,19 +175,19 @@ long_chunk edge_chunk(const edge_t *e, long px, long py)
     return values;
 }
 
-/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), in long lanes. */
-void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, int row_first, int row_last,
-                int col_first, int col_last)
+/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), in long lanes; the rest as draw_small()'s. */
+void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int row_base, int row_first, int row_last,
+                int col_first, int col_last, int2 offset)
 {
     for (int c = col_first / CHUNK * CHUNK; c <= col_last; c += CHUNK) {
-        long px = PIXEL_CENTER(x_first + c), py = PIXEL_CENTER(row_first);
+        long px = SAMPLE_POINT(x_first + c, offset.x), py = SAMPLE_POINT(row_first, offset.y);
         long_chunk e0 = edge_chunk(&t->e[0], px, py), e1 = edge_chunk(&t->e[1], px, py);
         long_chunk e2 = edge_chunk(&t->e[2], px, py);
         for (int row = row_first; row <= row_last; ++row) {
             chunk_int covered = covered_by_edge(e0, t->e[0].bias) & covered_by_edge(e1, t->e[1].bias) &
                                 covered_by_edge(e2, t->e[2].bias);
             if (ANY8(covered))
-                draw_chunk(tile, row - y_first, c, t, float_of_long_chunk(e0), float_of_long_chunk(e1),
+                draw_chunk(tile, row + row_base, c, t, float_of_long_chunk(e0), float_of_long_chunk(e1),
                            float_of_long_chunk(e2), covered);
             e0 = add_long_chunk(e0, SUBPIXEL * t->e[0].dx);
             e1 = add_long_chunk(e1, SUBPIXEL * t->e[1].dx);
@@ -198,7 +199,7 @@ void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int y_first, in
 /* An empty visibility buffer: nothing drawn, every depth beyond the far plane */
 ALWAYS_INLINE void clear_tile(tile_t *tile)
 {
-    for (int r = 0; r < TILE_H; ++r) {
+    for (int r = 0; r < BAND_H * RASTER_LAYERS; ++r) {
         for (int c = 0; c < TILE_W; c += CHUNK) {
             ROW_CHUNK(tile->z[r], c) = (chunk_float)2.0f;
 #ifdef COVERAGE_COUNT
@@ -216,8 +217,9 @@ ALWAYS_INLINE void clear_tile(tile_t *tile)
     }
 }
 
-/* Draws t (its t->rt read from `slot`) into the tile whose pixels are [x_first, x_last] x [y_first, y_last], over
- * the rows and columns whose pixel centres its bounding box holds, by the small or the large triangles' walk. */
+/* Draws t (its t->rt read from `slot`) into the visibility buffer of the band of pixels [x_first, x_last] x
+ * [y_first, y_last], at each layer's sample over the rows and columns whose samples its bounding box holds, by the
+ * small or the large triangles' walk. */
 ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __global const piece_bary_t *piece_barys,
                                  int x_first, int y_first, int x_last, int y_last, int2 region_size)
 {
@@ -229,14 +231,63 @@ ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __globa
     }
 #endif
     triangle_edges(&t->rt, t->e);
+#ifdef MULTISAMPLE
+    /* 1 / w over twice the area: the barycentric sums are then those of the original triangle's plane, the same
+     * for each piece of a clipped one, which resolve.h adds up over a pixel's samples of the triangle */
+    t->rt.inv_w /= (float)edge_value(&t->e[0], t->rt.x.x, t->rt.y.x);
+#endif
     int4 box = bounding_box(&t->rt);
-    int4 pixels = covered_pixel_range(box, region_size.x, region_size.y);
-    int row_first = max_int(y_first, pixels.y), row_last = min_int(y_last, pixels.w);
-    int col_first = max_int(0, pixels.x - x_first), col_last = min_int(x_last, pixels.z) - x_first;
-    if (box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT)
-        draw_small(tile, t, x_first, y_first, row_first, row_last, col_first, col_last);
-    else
-        draw_large(tile, t, x_first, y_first, row_first, row_last, col_first, col_last);
+    int small = box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT;
+    for (int layer = 0; layer < RASTER_LAYERS; ++layer) {
+        int2 offset = sample_offset(layer);
+        int4 pixels = sampled_pixel_range(box, region_size.x, region_size.y, offset);
+        int row_first = max_int(y_first, pixels.y), row_last = min_int(y_last, pixels.w);
+        int col_first = max_int(0, pixels.x - x_first), col_last = min_int(x_last, pixels.z) - x_first;
+        int row_base = LAYER_ROW(layer, -y_first);
+        if (small)
+            draw_small(tile, t, x_first, row_base, row_first, row_last, col_first, col_last, offset);
+        else
+            draw_large(tile, t, x_first, row_base, row_first, row_last, col_first, col_last, offset);
+    }
+}
+
+/* Does the triangle sample no pixel of the rows [y_first, y_last]? The tile's list holds only triangles that may
+ * sample its rows, so that with one band (one sample) the answer is no, at compile time. */
+ALWAYS_INLINE int misses_band(const raster_tri_t *rt, int y_first, int y_last, int height)
+{
+    if (BAND_H == TILE_H)
+        return 0;
+    int y_lo = min_int(min_int(rt->y.x, rt->y.y), rt->y.z), y_hi = max_int(max_int(rt->y.x, rt->y.y), rt->y.z);
+    return first_sampled(y_lo, SAMPLE_HI) > y_last || last_sampled(y_hi, height, SAMPLE_LO) < y_first;
+}
+
+/* Draws the tile's list into the visibility buffer of its band of pixels [x_first, x_last] x [y_first, y_last].
+ * The list holds the tile's front faces first. Drawn first, they hide what lies behind them wherever a closed
+ * mesh is seen from outside, so the rest (its back faces, and clipped pieces) is then tested against the farthest
+ * depth they left, a triangle at a time: half the triangles of a closed mesh drawn with cull "none" are skipped,
+ * whole. */
+ALWAYS_INLINE void draw_band(tile_t *tile, tile_bin_t bin, int list_end, __global const int *tile_lists,
+                             __global const raster_tri_t *raster_tris, __global const piece_bary_t *piece_barys,
+                             int x_first, int y_first, int x_last, int y_last, int2 region_size)
+{
+    clear_tile(tile);
+    float farthest = 2.0f;   /* hides nothing but triangles beyond the far plane, which cover nothing */
+    /* each record is read one triangle ahead, so that its cache miss overlaps the drawing of the one before; an
+     * empty list reads slot 0, which always exists, and uses nothing of it */
+    int k = bin.start;
+    int next_slot = k < list_end ? tile_lists[k] : 0;
+    raster_tri_t next = raster_tris[next_slot];
+    for (; k < list_end; ++k) {
+        int slot = next_slot;
+        drawn_tri_t t;
+        t.rt = next;
+        next_slot = tile_lists[min_int(k + 1, list_end - 1)];
+        next = raster_tris[next_slot];
+        if (k == bin.front)
+            farthest = farthest_depth(tile);
+        if (!hidden_behind(&t.rt, farthest) && !misses_band(&t.rt, y_first, y_last, region_size.y))
+            draw_triangle(tile, &t, slot, piece_barys, x_first, y_first, x_last, y_last, region_size);
+    }
 }
 
 __kernel void rasterize_tiles(frame_params_t frame,
@@ -269,41 +320,25 @@ __kernel void rasterize_tiles(frame_params_t frame,
         return;
     }
 #endif
-    tile_t tile;
-    clear_tile(&tile);
-    /* The list holds the tile's front faces first. Drawn first, they hide what lies behind them wherever a closed
-     * mesh is seen from outside, so the rest (its back faces, and clipped pieces) is then tested against the
-     * farthest depth they left, a triangle at a time: half the triangles of a closed mesh drawn with cull "none"
-     * are skipped, whole. */
-    float farthest = 2.0f;   /* hides nothing but triangles beyond the far plane, which cover nothing */
-    /* each record is read one triangle ahead, so that its cache miss overlaps the drawing of the one before; an
-     * empty list reads slot 0, which always exists, and uses nothing of it */
-    int k = bin.start;
-    int next_slot = k < list_end ? tile_lists[k] : 0;
-    raster_tri_t next = raster_tris[next_slot];
-    for (; k < list_end; ++k) {
-        int slot = next_slot;
-        drawn_tri_t t;
-        t.rt = next;
-        next_slot = tile_lists[min_int(k + 1, list_end - 1)];
-        next = raster_tris[next_slot];
-        if (k == bin.front)
-            farthest = farthest_depth(&tile);
-        if (!hidden_behind(&t.rt, farthest))
-            draw_triangle(&tile, &t, slot, piece_barys, x_first, y_first, x_last, y_last, frame.region_size);
-    }
-
-#ifdef COVERAGE_COUNT
-    write_coverage(&tile, x_first, y_first, x_last, y_last, frame.row_pitch, image);
-#else
+#ifndef COVERAGE_COUNT
     shading_inputs_t in = {faces, vertices, tri_normals, lit_colors, materials, lights, frame.n_lights,
                            frame.row_pitch, frame.background, frame.view_axis, frame.eye_high, frame.eye_low,
                            frame.region_size};
+#endif
+    tile_t tile;
+    for (int band_first = y_first; band_first <= y_last; band_first += BAND_H) {
+        int band_last = min_int(band_first + BAND_H - 1, y_last);
+        draw_band(&tile, bin, list_end, tile_lists, raster_tris, piece_barys, x_first, band_first, x_last,
+                  band_last, frame.region_size);
+#ifdef COVERAGE_COUNT
+        write_coverage(&tile, x_first, band_first, x_last, band_last, frame.row_pitch, image);
+#else
 #ifdef OUTPUT_COLOR
-    write_colors(&tile, x_first, y_first, x_last, y_last, &in, image);
+        write_colors(&tile, x_first, band_first, x_last, band_last, &in, image);
 #endif
 #ifdef PER_PIXEL_OUTPUTS
-    write_outputs(&tile, x_first, y_first, x_last, y_last, &in, planes);
+        write_outputs(&tile, x_first, band_first, x_last, band_last, &in, planes);
 #endif
 #endif
+    }
 }

@@ -4,6 +4,7 @@
 #define CLSHADE_RASTER_TRI_H
 
 #include "hints.h"
+#include "samples.h"
 #include "types.h"
 
 /* min() and max() of ints, written out: PyPI's PoCL 3.0 makes the builtins calls, and these run for every
@@ -18,20 +19,22 @@ ALWAYS_INLINE int max_int(int a, int b)
     return a > b ? a : b;
 }
 
-/* Pixel (i, j) samples its centre, (SUBPIXEL i + HALF_PIXEL, SUBPIXEL j + HALF_PIXEL) on the grid. */
-#define PIXEL_CENTER(i) ((long)SUBPIXEL * (i) + HALF_PIXEL)
+/* Pixel (i, j)'s sample at `offset` grid units from its top-left corner is at (SUBPIXEL i + offset.x,
+ * SUBPIXEL j + offset.y) on the grid; its centre at offset HALF_PIXEL. */
+#define SAMPLE_POINT(i, offset) ((long)SUBPIXEL * (i) + (offset))
+#define PIXEL_CENTER(i) SAMPLE_POINT(i, HALF_PIXEL)
 
-/* The first pixel index whose centre is at or right of lo (at least 0), and the last whose centre is at or left of
- * hi (at most size - 1), in grid units. Written without shifting negative numbers, whose right shift C leaves
- * implementation-defined. */
-int first_center(int lo)
+/* The first pixel index whose sample at `offset` (0 ..= SUBPIXEL - 1) is at or right of lo (at least 0), and the
+ * last whose sample is at or left of hi (at most size - 1), in grid units. Written without shifting negative
+ * numbers, whose right shift C leaves implementation-defined. */
+int first_sampled(int lo, int offset)
 {
-    return (max_int(lo, 0) + HALF_PIXEL - 1) >> SUBPIXEL_BITS;
+    return (max_int(lo, 0) + SUBPIXEL - 1 - offset) >> SUBPIXEL_BITS;
 }
 
-int last_center(int hi, int size)
+int last_sampled(int hi, int size, int offset)
 {
-    return hi < HALF_PIXEL ? -1 : min_int(size - 1, (hi - HALF_PIXEL) >> SUBPIXEL_BITS);
+    return hi < offset ? -1 : min_int(size - 1, (hi - offset) >> SUBPIXEL_BITS);
 }
 
 /* The screen triangle's bounding box on the grid: (x min, y min, x max, y max) */
@@ -41,13 +44,20 @@ int4 bounding_box(const raster_tri_t *rt)
                   max_int(max_int(rt->x.x, rt->x.y), rt->x.z), max_int(max_int(rt->y.x, rt->y.y), rt->y.z));
 }
 
-/* The pixels of a width x height region whose centres the bounding box holds (centre PIXEL_CENTER(i) within
+/* The pixels of a width x height region whose sample at `offset` the bounding box holds (SAMPLE_POINT within
  * [min, max]): (first column, first row, last column, last row), empty when a first is past its last, and then
- * the triangle covers no pixel of the region. */
+ * the triangle covers no such sample of the region. */
+int4 sampled_pixel_range(int4 box, int width, int height, int2 offset)
+{
+    return (int4)(first_sampled(box.x, offset.x), first_sampled(box.y, offset.y),
+                  last_sampled(box.z, width, offset.x), last_sampled(box.w, height, offset.y));
+}
+
+/* The pixels whose samples the bounding box may hold, any of samples.h's: where setup and binning look */
 int4 covered_pixel_range(int4 box, int width, int height)
 {
-    return (int4)(first_center(box.x), first_center(box.y), last_center(box.z, width),
-                  last_center(box.w, height));
+    return (int4)(first_sampled(box.x, SAMPLE_HI), first_sampled(box.y, SAMPLE_HI),
+                  last_sampled(box.z, width, SAMPLE_LO), last_sampled(box.w, height, SAMPLE_LO));
 }
 
 typedef struct {

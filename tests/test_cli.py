@@ -132,3 +132,15 @@ def test_bad_scene_file_names_file_and_key(tmp_path, cli_error):
     path = tmp_path / "scene.toml"
     path.write_text(SCENE.replace("width = 24", "width = 24.5"))
     assert cli_error("render", path, "-o", tmp_path / "x.png", as_user=True).startswith("scene.toml: output.width")
+
+
+def test_render_anti_aliased(scene_file, tmp_path, cli_error):
+    plain, smooth = tmp_path / "a.npy", tmp_path / "b.npy"
+    assert main(["render", str(scene_file), "--npy", str(plain), "--size", "40x30"]) == 0
+    assert main(["render", str(scene_file), "--npy", str(smooth), "--size", "40x30", "--samples", "16",
+                 "--sample-shading", "pixel"]) == 0
+    difference = np.abs(np.load(smooth) - np.load(plain)).max(axis=-1)
+    assert 0 < np.count_nonzero(difference > 0.01) < difference.size // 4   # the edges, not the whole image
+    assert "invalid choice: 3" in cli_error("render", str(scene_file), "-o", str(tmp_path / "x.png"), "--samples", "3")
+    assert "invalid choice: 'edge'" in cli_error("render", str(scene_file), "-o", str(tmp_path / "x.png"),
+                                                 "--sample-shading", "edge")

@@ -1,6 +1,6 @@
 """Every kernel runs clean under Oclgrind, an OpenCL simulator that reports out-of-bounds accesses and data
 races: a small scene (with near-plane clipping and the overflow of clipped pieces) drawn by each stage and each
-method, with every per-pixel output, and an orthographic view, in a subprocess, so that a report or a crash of
+method, with every per-pixel output, at 4 and 16 samples, and an orthographic view, in a subprocess, so that a report or a crash of
 the simulator fails the test and nothing else."""
 import os
 import re
@@ -29,6 +29,9 @@ for method in ("flat", "gouraud", "phong"):
     image = renderer.render(method=method, dtype=np.uint8, cull="back", kernels=sys.argv[2])
     frame = renderer.render(method=method, outputs=OUTPUTS, kernels=sys.argv[2])
     assert frame["mask"].any() and not frame["mask"].all()
+    # anti-aliased: each sample's layer, multisampling's resolve, and the centre's layer for the outputs
+    renderer.render(method=method, samples=4, sample_shading="pixel", dtype=np.uint8, kernels=sys.argv[2])
+    renderer.render(method=method, samples=16, outputs=("color", "depth"), kernels=sys.argv[2])
 renderer.update(camera=replace(scene.camera, projection="orthographic", ortho_height=3.0))
 renderer.render(method="phong", kernels=sys.argv[2])
 assert renderer.coverage_counts().max() >= 1

@@ -49,5 +49,9 @@ def test_scene_with_options():
     assert (scene.output.width, scene.output.height, scene.shading.method) == (32, 16, "flat")
     with pytest.raises(SceneError, match=r"^scene\.toml: option size\.height: must be in 1\.\.16384"):
         scene.with_options(size=(32, 0))
-    with pytest.raises(SceneError, match=r"^scene\.toml: option samples: unknown key"):
-        scene.with_options(samples=4)
+    assert scene.with_options(samples=4, sample_shading="pixel").output.samples == 4
+    assert scene.with_options(samples=4, sample_shading="pixel").shading.sample_shading == "pixel"
+    with pytest.raises(SceneError, match=r"^scene\.toml: option samples: must be 1, 4 or 16, got 8"):
+        scene.with_options(samples=8)
+    with pytest.raises(SceneError, match=r"^scene\.toml: option sample_shading: expected one of"):
+        scene.with_options(sample_shading="edge")

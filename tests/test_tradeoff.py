@@ -20,23 +20,30 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
         reader = csv.DictReader(f)
         rows = list(reader)
     assert reader.fieldnames == ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
-                                 "ms", "ssim", "psnr", "max_abs", "ssim_exact"]
-    expected = tradeoff.variants(has_fp64)
-    assert len(rows) == len(expected) == (32 if has_fp64 else 16)
+                                 "samples", "sample_shading", "ms", "x_baseline", "x_low", "x_high", "ssim", "psnr",
+                                 "max_abs", "ssim_exact"]
+    expected = tradeoff.bench_variants(has_fp64)
+    # every variant --min-ssim chooses from, and each method's accurate path at 4 and 16 samples (flat's once)
+    assert len(rows) == len(expected) == (32 if has_fp64 else 16) + 10
     labels = [tradeoff.label({**r, "renormalize": r["renormalize"] == "True"}) for r in rows]
     assert sorted(labels) == sorted(tradeoff.label(v) for v in expected)      # each variant once
     for r in rows:
         assert r["scene"] == "sphere-8x16" and r["model"] == "phong"
         assert float(r["ms"]) > 0 and 0 < float(r["ssim"]) <= 1 and 0 <= float(r["ssim_exact"]) <= 1
+        assert float(r["x_low"]) <= float(r["x_baseline"]) <= float(r["x_high"])
     accurate = rows[labels.index("phong/f32/precise/renorm/spec")]
-    assert float(accurate["ssim"]) > 0.999                                    # the baseline matches the reference
+    assert float(accurate["x_baseline"]) == 1.0
+    # against the ideal image, the area's mean, anti-aliasing is what brings the silhouettes closer
+    smooth = rows[labels.index("phong/f32/precise/renorm/spec/x16s")]
+    assert float(accurate["ssim"]) > 0.98 and float(smooth["ssim"]) > float(accurate["ssim"])
+    assert float(smooth["ssim_exact"]) > float(accurate["ssim_exact"])
     assert (tmp_path / "tradeoff.md").read_text().startswith("# Speed against accuracy")
-    for name in ("pareto.png", "gouraud_vs_phong_sphere-8x16.png"):
+    for name in ("pareto.png", "gouraud_vs_phong_sphere-8x16.png", "silhouette_sphere-8x16.png"):
         assert (tmp_path / name).read_bytes().startswith(b"\x89PNG")
 
 
 def test_tradeoff_on_a_dask_cluster_writes_the_same_rows(tmp_path, monkeypatch):
-    # each (scene, variant) cell a task of a worker process, timed there: the same variants and images
+    # each scene's rounds a task of a worker process, timed there: the same variants and images
     monkeypatch.syspath_prepend(str(BENCH))
     tradeoff = importlib.import_module("tradeoff")
     from clshade.batch import connect
@@ -48,7 +55,7 @@ def test_tradeoff_on_a_dask_cluster_writes_the_same_rows(tmp_path, monkeypatch):
             there = tradeoff.run(["sphere-8x16"], (48, 48), 1, tmp_path / "there", device, client)
         finally:
             client.cluster.close()
-    key = ("method", "precision", "math", "renormalize", "kernels")
+    key = ("method", "precision", "math", "renormalize", "kernels", "samples", "sample_shading")
     assert [tuple(r[k] for k in key) for r in there] == [tuple(r[k] for k in key) for r in here]
     # the same images: accuracy is the same bits, timings are the workers' own
     assert [(r["ssim"], r["max_abs"], r["ssim_exact"]) for r in there] == \

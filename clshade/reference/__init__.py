@@ -22,6 +22,10 @@ The stages, in the order `render_reference` runs them:
    `lighting`; v toward the eye, or for an orthographic camera the same vector opposite the viewing direction
    everywhere. `shade_reference` is this stage on its own.
 
+With `[output] samples` above 1, `render_reference` renders the contract's samples and averages them
+(samples.py: supersampled, or multisampled with sample_shading "pixel"); `render_ideal` integrates each pixel
+over a fine regular grid, the ideal image the trade is measured against.
+
 `render_reference_outputs` (outputs.py) gives, from one visibility buffer, the contract's per-pixel outputs
 in float64: the colour of stage 5 and the depth, normal, position, ids, barycentrics and mask of the visible
 fragments.
@@ -34,19 +38,21 @@ import numpy as np
 
 from clshade.reference.camera import look_at, look_at_rotation, opencv_projection, orthographic, perspective
 from clshade.reference.outputs import OUTPUTS, render_reference_outputs
-from clshade.reference.raster import Visibility, coverage_reference, rasterize_reference
+from clshade.reference.raster import Visibility, coverage_reference, rasterize_reference, rasterize_samples
+from clshade.reference.samples import IDEAL_GRID, SAMPLE_POSITIONS, grid_positions, render_ideal, render_sampled
 # _eye_relative_lights: for bench/exact_sphere.py
 from clshade.reference.shading import _eye_relative_lights, lighting, shade_reference  # noqa: F401
 from clshade.scene import Scene
 
-__all__ = ["OUTPUTS", "Visibility", "coverage_reference", "lighting", "look_at", "look_at_rotation",
-           "opencv_projection", "orthographic", "perspective", "rasterize_reference", "render_reference",
-           "render_reference_frame", "render_reference_outputs", "shade_reference"]
+__all__ = ["IDEAL_GRID", "OUTPUTS", "SAMPLE_POSITIONS", "Visibility", "coverage_reference", "grid_positions",
+           "lighting", "look_at", "look_at_rotation", "opencv_projection", "orthographic", "perspective",
+           "rasterize_reference", "rasterize_samples", "render_ideal", "render_reference", "render_reference_frame",
+           "render_reference_outputs", "render_sampled", "shade_reference"]
 
 
 def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optional[str] = None,
-                     renormalize: Optional[bool] = None,
-                     crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
+                     renormalize: Optional[bool] = None, crop: Optional[tuple[int, int, int, int]] = None,
+                     samples: Optional[int] = None, sample_shading: Optional[str] = None) -> np.ndarray:
     """Render `scene` in float64 NumPy: (height, width, 3) float64 linear RGB in [0, 1].
 
     method ("flat" | "gouraud" | "phong"), model ("phong" | "blinn-phong") and renormalize override the
@@ -55,7 +61,16 @@ def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optio
     `full[y0:y0 + height, x0:x0 + width]` of the full frame, (height, width, 3), with the full frame's
     projection, but rasterizes and shades only the pixels inside it (a 128x128 crop of a 1920x1080 frame is
     quick). Raises ValueError for a crop that is not inside the image or has no pixels.
+    samples (1, 4, 16) and sample_shading ("sample" | "pixel") override `[output] samples` and `[shading]
+    sample_shading`.
     """
+    samples = scene.output.samples if samples is None else samples
+    if samples != 1:
+        if samples not in SAMPLE_POSITIONS:
+            raise ValueError(f"samples: expected 1, 4 or 16, got {samples!r}")
+        return render_sampled(scene, SAMPLE_POSITIONS[samples], method=method, model=model,
+                              renormalize=renormalize, crop=crop,
+                              sample_shading=sample_shading or scene.shading.sample_shading)
     return render_reference_frame(scene, method=method, model=model, renormalize=renormalize, crop=crop)[0]
 
 

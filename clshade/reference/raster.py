@@ -15,7 +15,8 @@ from clshade.scenefile import validate_crop
 
 from clshade.reference.geometry import _prepare, _Triangles
 
-CHUNK_PIXELS = 1 << 20    # rasterize big bounding boxes in row chunks of about this many pixels
+CHUNK_PIXELS = 1 << 20    # rasterize big bounding boxes in row chunks of about this many samples
+CENTER = np.array([[SUBPIXEL // 2, SUBPIXEL // 2]], dtype=np.int64)   # a pixel's one sample: its centre
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -161,39 +162,49 @@ def _outside_window(clip: np.ndarray, width: int, height: int, window: _Window) 
 
 @dataclass(frozen=True)
 class _Fragments:
-    """The pixels one sub-triangle covers: flat pixel indices (N,), window depth (N,), barycentrics in
-    the original triangle, perspective-correct (N, 3)."""
+    """The samples one sub-triangle covers: flat sample indices (N,) (pixel-major: pixel * S + sample), window
+    depth (N,), barycentrics in the original triangle, perspective-correct (N, 3), and 1 / w there (N,)."""
 
     pixels: np.ndarray
     depth: np.ndarray
     barycentrics: np.ndarray
+    inverse_w: np.ndarray
+
+    def __getitem__(self, keep: np.ndarray) -> "_Fragments":
+        return _Fragments(self.pixels[keep], self.depth[keep], self.barycentrics[keep], self.inverse_w[keep])
 
 
 def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.ndarray,
-                        window: _Window) -> Iterator[_Fragments]:
+                        window: _Window, offsets: np.ndarray) -> Iterator[_Fragments]:
     """Cover one sub-triangle: snapped xy (3, 2) int64, ordered so that `_edge(xy0, xy1, xy2) > 0`.
 
     Yields fragments in row chunks (bounded memory for huge bounding boxes), only for pixels inside
-    `window`. z: window z, w: clip w, bary: (3, 3) barycentrics of the three vertices in the original triangle.
+    `window`, at each pixel's samples: offsets (S, 2), in snapped units from its top-left corner (CENTER: the
+    one sample at (i + 1/2, j + 1/2) px = 256 i + 128). z: window z, w: clip w, bary: (3, 3) barycentrics of
+    the three vertices in the original triangle.
     """
     area = int(_edge(xy[0], xy[1], int(xy[2][0]), int(xy[2][1])))
-    # Pixel centres are at (i + 1/2) px = 256 i + 128 in snapped units: the bounding box in pixel indices.
-    half = SUBPIXEL // 2
+    # The bounding box in pixel indices: the pixels any of whose samples it may hold.
+    lo, hi = int(offsets.max()), int(offsets.min())
     x_end, y_end = window.x0 + window.width - 1, window.y0 + window.height - 1
-    i_lo = max(window.x0, -((half - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - 128) / 256)
-    i_hi = min(x_end, (int(xy[:, 0].max()) - half) // SUBPIXEL)
-    j_lo = max(window.y0, -((half - int(xy[:, 1].min())) // SUBPIXEL))
-    j_hi = min(y_end, (int(xy[:, 1].max()) - half) // SUBPIXEL)
+    i_lo = max(window.x0, -((lo - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - lo) / 256)
+    i_hi = min(x_end, (int(xy[:, 0].max()) - hi) // SUBPIXEL)
+    j_lo = max(window.y0, -((lo - int(xy[:, 1].min())) // SUBPIXEL))
+    j_hi = min(y_end, (int(xy[:, 1].max()) - hi) // SUBPIXEL)
     if i_lo > i_hi or j_lo > j_hi:
         return
     # Opposite edges: lambda_k is the edge function of the edge not touching vertex k.
     edges = [(xy[1], xy[2]), (xy[2], xy[0]), (xy[0], xy[1])]
     bias = [0 if _is_top_left(a, b) else -1 for a, b in edges]     # E + bias >= 0  <=>  covered
     cols = np.arange(i_lo, i_hi + 1, dtype=np.int64)
-    rows_per_chunk = max(1, CHUNK_PIXELS // len(cols))
+    samples = len(offsets)
+    rows_per_chunk = max(1, CHUNK_PIXELS // (len(cols) * samples))
     for j0 in range(j_lo, j_hi + 1, rows_per_chunk):
         rows = np.arange(j0, min(j_hi, j0 + rows_per_chunk - 1) + 1, dtype=np.int64)
-        py, px = np.meshgrid(rows * SUBPIXEL + half, cols * SUBPIXEL + half, indexing="ij")
+        # (rows, columns, samples) points
+        py = rows[:, None, None] * SUBPIXEL + offsets[None, None, :, 1]
+        px = cols[None, :, None] * SUBPIXEL + offsets[None, None, :, 0]
+        py, px = np.broadcast_arrays(py, px)
         e = [_edge(a, b, px, py) for a, b in edges]
         inside = (e[0] + bias[0] >= 0) & (e[1] + bias[1] >= 0) & (e[2] + bias[2] >= 0)
         if not inside.any():
@@ -204,14 +215,16 @@ def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.n
         depth = lam[:, 0] * z[0] + lam[:, 1] * z[1] + lam[:, 2] * z[2]   # window z is affine in screen space
         # Perspective-correct: interpolate attribute / w and 1 / w, then divide.
         weights = lam / w
-        weights /= (weights[:, 0] + weights[:, 1] + weights[:, 2])[:, None]
+        inverse_w = weights[:, 0] + weights[:, 1] + weights[:, 2]
+        weights /= inverse_w[:, None]
         barycentrics = weights[:, :1] * bary[0] + weights[:, 1:2] * bary[1] + weights[:, 2:] * bary[2]
-        flat = (py[inside] // SUBPIXEL - window.y0) * window.width + (px[inside] // SUBPIXEL - window.x0)
-        yield _Fragments(pixels=flat, depth=depth, barycentrics=barycentrics)
+        pixel = (py[inside] // SUBPIXEL - window.y0) * window.width + (px[inside] // SUBPIXEL - window.x0)
+        sample = np.broadcast_to(np.arange(samples), inside.shape)[inside]
+        yield _Fragments(pixel * samples + sample, depth, barycentrics, inverse_w)
 
 
 def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height: int, window: _Window,
-                        cull_back: bool) -> Iterator[_Fragments]:
+                        cull_back: bool, offsets: np.ndarray) -> Iterator[_Fragments]:
     """All fragments of triangle `index`: clip, cull by the (clipped) polygon's screen area, fan, raster."""
     if not np.any(tris.face_normals[index] != 0.0):
         return                                        # zero area in space: covers nothing
@@ -232,23 +245,24 @@ def _triangle_fragments(tris: _Triangles, index: int, planes, width: int, height
             continue
         if area > 0:
             fan = [0, k + 1, k]                       # front-facing: reverse so `_edge` is positive inside
-        yield from _rasterize_triangle(xy[fan], z[fan], w[fan], barys[fan], window)
+        yield from _rasterize_triangle(xy[fan], z[fan], w[fan], barys[fan], window, offsets)
 
 
-def _all_fragments(scene: Scene, tris: _Triangles, window: _Window) -> Iterator[tuple[int, _Fragments]]:
-    """(triangle index, fragments inside `window`) in triangle order, fragments beyond the far plane
-    (window z > 1) dropped. The projection is always the full image's."""
+def _all_fragments(scene: Scene, tris: _Triangles, window: _Window,
+                   offsets: np.ndarray = CENTER) -> Iterator[tuple[int, _Fragments]]:
+    """(triangle index, fragments inside `window` at the samples `offsets`) in triangle order, fragments beyond
+    the far plane (window z > 1) dropped. The projection is always the full image's."""
     width, height = scene.output.width, scene.output.height
     planes = _clip_planes(width, height)
     cull_back = scene.shading.cull == "back"
     skip = _outside_window(tris.clip, width, height, window)
     for index in np.flatnonzero(~skip).tolist():
-        for frags in _triangle_fragments(tris, index, planes, width, height, window, cull_back):
+        for frags in _triangle_fragments(tris, index, planes, width, height, window, cull_back, offsets):
             keep = frags.depth <= 1.0
             if keep.all():
                 yield index, frags
             elif keep.any():
-                yield index, _Fragments(frags.pixels[keep], frags.depth[keep], frags.barycentrics[keep])
+                yield index, frags[keep]
 
 
 @dataclass(frozen=True)
@@ -257,12 +271,16 @@ class Visibility:
 
     triangle: (H, W) int64, the visible triangle's index across meshes in file order, -1 where uncovered;
     barycentrics: (H, W, 3) float64, perspective-correct, in the original (unclipped) triangle;
-    depth: (H, W) float64 window z (0 at near, 1 at far), +inf where uncovered.
+    depth: (H, W) float64 window z (0 at near, 1 at far), +inf where uncovered;
+    inverse_w: (H, W) float64, 1 / w there (affine on screen, as barycentrics * inverse_w is), 0 where uncovered.
+    Of several samples per pixel (`rasterize_samples`), W is the image's width times the samples, each pixel's
+    samples side by side.
     """
 
     triangle: np.ndarray
     barycentrics: np.ndarray
     depth: np.ndarray
+    inverse_w: np.ndarray
 
 
 def rasterize_reference(scene: Scene, *, crop: Optional[tuple[int, int, int, int]] = None) -> Visibility:
@@ -275,12 +293,20 @@ def rasterize_reference(scene: Scene, *, crop: Optional[tuple[int, int, int, int
     return _rasterize(scene, _prepare(scene), _window(scene, crop))
 
 
-def _rasterize(scene: Scene, tris: _Triangles, window: _Window) -> Visibility:
-    width, height = window.width, window.height
+def rasterize_samples(scene: Scene, offsets: np.ndarray, *,
+                      crop: Optional[tuple[int, int, int, int]] = None) -> Visibility:
+    """`rasterize_reference` at each pixel's samples: offsets (S, 2) int, in 1/256 px from the pixel's top-left
+    corner. The Visibility's arrays are (H, W * S): pixel (i, j)'s sample s at [j, i * S + s]."""
+    return _rasterize(scene, _prepare(scene), _window(scene, crop), np.asarray(offsets, dtype=np.int64))
+
+
+def _rasterize(scene: Scene, tris: _Triangles, window: _Window, offsets: np.ndarray = CENTER) -> Visibility:
+    width, height = window.width * len(offsets), window.height
     depth = np.full(width * height, np.inf)
     triangle = np.full(width * height, -1, dtype=np.int64)
     barycentrics = np.zeros((width * height, 3))
-    for index, frags in _all_fragments(scene, tris, window):
+    inverse_w = np.zeros(width * height)
+    for index, frags in _all_fragments(scene, tris, window, offsets):
         # Strictly nearer only: triangles come in index order, so on an exact tie the earlier (lower) one stays.
         # Sub-triangles of one clipped polygon never share a pixel (top-left rule), so no self-ties.
         wins = frags.depth < depth[frags.pixels]
@@ -288,8 +314,9 @@ def _rasterize(scene: Scene, tris: _Triangles, window: _Window) -> Visibility:
         depth[pixels] = frags.depth[wins]
         triangle[pixels] = index
         barycentrics[pixels] = frags.barycentrics[wins]
+        inverse_w[pixels] = frags.inverse_w[wins]
     return Visibility(triangle.reshape(height, width), barycentrics.reshape(height, width, 3),
-                      depth.reshape(height, width))
+                      depth.reshape(height, width), inverse_w.reshape(height, width))
 
 
 def coverage_reference(scene: Scene, *, crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
