@@ -39,8 +39,8 @@ def pixel_rays(scene: Scene, position: tuple[float, float] = (0.5, 0.5)) -> np.n
 
 def exact_sphere(scene: Scene, centre: Sequence[float], radius: float, *, material: Optional[Material] = None,
                  model: Optional[str] = None, grid: int = 1) -> np.ndarray:
-    """(H, W, 3) float64 in [0, 1]: the sphere (world `centre`, `radius`) ray cast at every pixel centre, or with
-    grid > 1 the mean over a grid x grid regular grid of points of each pixel (clshade.reference.grid_positions):
+    """(H, W, 3) float64 in [0, 1]: the sphere (world `centre`, `radius`) ray cast at every pixel centre (grid 1:
+    grid_positions(1) is the centre), or with grid > 1 the mean over a grid x grid regular grid of points of each pixel (clshade.reference.grid_positions):
     the exact image integrated over the pixels' area, as the ideal image is.
 
     The nearest hit between the near and far planes is lit with `clshade.reference.lighting` (eye-relative
@@ -50,10 +50,8 @@ def exact_sphere(scene: Scene, centre: Sequence[float], radius: float, *, materi
     """
     material = scene.meshes[0].material if material is None else material
     model = scene.shading.model if model is None else model
-    if grid > 1:
-        return np.mean([_cast(scene, centre, radius, material, model, position)
-                        for position in grid_positions(grid)], axis=0)
-    return _cast(scene, centre, radius, material, model, (0.5, 0.5))
+    return np.mean([_cast(scene, centre, radius, material, model, position) for position in grid_positions(grid)],
+                   axis=0)
 
 
 def _cast(scene: Scene, centre: Sequence[float], radius: float, material: Material, model: str,

@@ -119,8 +119,8 @@ FAULTS = [
     # -- anti-aliasing (samples.h, shade.h, resolve.h) -----------------------------------------------------------
     Fault("four_samples_on_a_regular_grid", "4 samples on the regular 2 x 2 grid's columns, not the rotated grid's",
           "kernels/samples.h",
-          "__constant int SAMPLE_X[RASTER_LAYERS] = {96, 224, 32, 160",
-          "__constant int SAMPLE_X[RASTER_LAYERS] = {96, 224, 96, 224"),
+          "__constant int SAMPLE_X[SAMPLES] = {96, 224, 32, 160};",
+          "__constant int SAMPLE_X[SAMPLES] = {96, 224, 96, 224};"),
     Fault("multisample_share_per_triangle", "multisampling counts each triangle of a pixel once, whatever share of "
           "its samples it covers",
           "kernels/resolve.h",

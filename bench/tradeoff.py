@@ -7,7 +7,7 @@ Without SCENE it draws the built-in scenes (DEFAULT_SCENES): a uv-sphere with a 
 at three tessellations, a torus knot (Blinn-Phong) and a bumpy height field at a grazing angle. A variant is one
 choice of method x precision (float64 where the device has cl_khr_fp64) x math x renormalize (Phong shading
 only) x kernels, the model staying the scene's own; and the accurate path of each method at 4 and 16 samples,
-supersampled and multisampled (ANTI_ALIASED). Timing: --rounds rounds in which every variant draws one frame in
+supersampled and multisampled (anti_aliased()). Timing: --rounds rounds in which every variant draws one frame in
 turn (8-bit readback included, each variant's kernels built first), the order rotated each round; a variant's
 ms is the median of its rounds, and its "x baseline" the median of its per-round ratios to the baseline's frame
 of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR and max abs error of its float32 image
@@ -38,7 +38,7 @@ from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import IDEAL_GRID, render_ideal
 from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
-from clshade.timing import machine_description, median_frame_ms, warm_up
+from clshade.timing import machine_description, warm_up
 from exact_sphere import exact_sphere
 
 matplotlib.use("Agg")

@@ -32,9 +32,9 @@ typedef float8 chunk_float;
 #define LANE_INDEX ((chunk_int)(0, 1, 2, 3, 4, 5, 6, 7))
 
 /* A triangle whose bounding box is below B = 7 * 2^12 grid units (112 px) each way is small: draw_small() evaluates
- * its edge functions at samples at most 8 px left or right of the box and a pixel below it, where a vertex's offset is at most
- * B + 2048 across and B + 256 down, so they stay below 2 B^2 + 2304 B < 1.8 * 2^30 in magnitude, exact in int
- * lanes. */
+ * its edge functions at samples at most 8 px left or right of the box and a pixel below it, where a vertex's
+ * offset is at most B + 2048 across and B + 256 down, so they stay below 2 B^2 + 2304 B < 1.8 * 2^30 in magnitude,
+ * exact in int lanes. */
 #define SMALL_EXTENT (7 << 12)
 
 /* The depth test's order: nearest wins, the lower triangle index on exact ties, then the earlier piece of one
@@ -48,7 +48,7 @@ typedef float8 chunk_float;
 float farthest_depth(const tile_t *tile)
 {
     chunk_float farthest = (chunk_float)0.0f;
-    for (int r = 0; r < BAND_H * RASTER_LAYERS; ++r)
+    for (int r = 0; r < LAYER_ROWS; ++r)
         for (int c = 0; c < TILE_W; c += CHUNK)
             farthest = max(farthest, ROW_CHUNK(tile->z[r], c));
     float4 of_halves = max(farthest.lo, farthest.hi);
@@ -175,7 +175,8 @@ long_chunk edge_chunk(const edge_t *e, long px, long py)
     return values;
 }
 
-/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), in long lanes; the rest as draw_small()'s. */
+/* A large triangle: 64-bit edge values (up to 2^61 inside the guard band), in long lanes; the rest as
+ * draw_small()'s. */
 void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int row_base, int row_first, int row_last,
                 int col_first, int col_last, int2 offset)
 {
@@ -199,7 +200,7 @@ void draw_large(tile_t *tile, const drawn_tri_t *t, int x_first, int row_base, i
 /* An empty visibility buffer: nothing drawn, every depth beyond the far plane */
 ALWAYS_INLINE void clear_tile(tile_t *tile)
 {
-    for (int r = 0; r < BAND_H * RASTER_LAYERS; ++r) {
+    for (int r = 0; r < LAYER_ROWS; ++r) {
         for (int c = 0; c < TILE_W; c += CHUNK) {
             ROW_CHUNK(tile->z[r], c) = (chunk_float)2.0f;
 #ifdef COVERAGE_COUNT
@@ -223,6 +224,13 @@ ALWAYS_INLINE void clear_tile(tile_t *tile)
 ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __global const piece_bary_t *piece_barys,
                                  int x_first, int y_first, int x_last, int y_last, int2 region_size)
 {
+    int4 box = bounding_box(&t->rt);
+    /* the tile's list holds only triangles that may sample its rows: with one band (one sample), this band's */
+    if (BAND_H < TILE_H) {
+        int4 pixels = covered_pixel_range(box, region_size.x, region_size.y);
+        if (pixels.y > y_last || pixels.w < y_first)
+            return;
+    }
 #ifdef INTERPOLATES
     if (RT_PIECE(t->rt) > 0) {
         piece_bary_t bary = piece_barys[slot];
@@ -236,7 +244,6 @@ ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __globa
      * for each piece of a clipped one, which resolve.h adds up over a pixel's samples of the triangle */
     t->rt.inv_w /= (float)edge_value(&t->e[0], t->rt.x.x, t->rt.y.x);
 #endif
-    int4 box = bounding_box(&t->rt);
     int small = box.z - box.x < SMALL_EXTENT && box.w - box.y < SMALL_EXTENT;
     for (int layer = 0; layer < RASTER_LAYERS; ++layer) {
         int2 offset = sample_offset(layer);
@@ -249,16 +256,6 @@ ALWAYS_INLINE void draw_triangle(tile_t *tile, drawn_tri_t *t, int slot, __globa
         else
             draw_large(tile, t, x_first, row_base, row_first, row_last, col_first, col_last, offset);
     }
-}
-
-/* Does the triangle sample no pixel of the rows [y_first, y_last]? The tile's list holds only triangles that may
- * sample its rows, so that with one band (one sample) the answer is no, at compile time. */
-ALWAYS_INLINE int misses_band(const raster_tri_t *rt, int y_first, int y_last, int height)
-{
-    if (BAND_H == TILE_H)
-        return 0;
-    int y_lo = min_int(min_int(rt->y.x, rt->y.y), rt->y.z), y_hi = max_int(max_int(rt->y.x, rt->y.y), rt->y.z);
-    return first_sampled(y_lo, SAMPLE_HI) > y_last || last_sampled(y_hi, height, SAMPLE_LO) < y_first;
 }
 
 /* Draws the tile's list into the visibility buffer of its band of pixels [x_first, x_last] x [y_first, y_last].
@@ -285,7 +282,7 @@ ALWAYS_INLINE void draw_band(tile_t *tile, tile_bin_t bin, int list_end, __globa
         next = raster_tris[next_slot];
         if (k == bin.front)
             farthest = farthest_depth(tile);
-        if (!hidden_behind(&t.rt, farthest) && !misses_band(&t.rt, y_first, y_last, region_size.y))
+        if (!hidden_behind(&t.rt, farthest))
             draw_triangle(tile, &t, slot, piece_barys, x_first, y_first, x_last, y_last, region_size);
     }
 }

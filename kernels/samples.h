@@ -46,40 +46,26 @@
 #endif
 
 #if SAMPLES == 4
-__constant int SAMPLE_X[RASTER_LAYERS] = {96, 224, 32, 160
-#ifdef PER_PIXEL_OUTPUTS
-                                          , HALF_PIXEL
-#endif
-};
-__constant int SAMPLE_Y[RASTER_LAYERS] = {32, 96, 160, 224
-#ifdef PER_PIXEL_OUTPUTS
-                                          , HALF_PIXEL
-#endif
-};
+__constant int SAMPLE_X[SAMPLES] = {96, 224, 32, 160};
+__constant int SAMPLE_Y[SAMPLES] = {32, 96, 160, 224};
 #elif SAMPLES == 16
-__constant int SAMPLE_X[RASTER_LAYERS] = {32, 96, 160, 224, 32, 96, 160, 224, 32, 96, 160, 224, 32, 96, 160, 224
-#ifdef PER_PIXEL_OUTPUTS
-                                          , HALF_PIXEL
-#endif
-};
-__constant int SAMPLE_Y[RASTER_LAYERS] = {32, 32, 32, 32, 96, 96, 96, 96, 160, 160, 160, 160, 224, 224, 224, 224
-#ifdef PER_PIXEL_OUTPUTS
-                                          , HALF_PIXEL
-#endif
-};
+__constant int SAMPLE_X[SAMPLES] = {32, 96, 160, 224, 32, 96, 160, 224, 32, 96, 160, 224, 32, 96, 160, 224};
+__constant int SAMPLE_Y[SAMPLES] = {32, 32, 32, 32, 96, 96, 96, 96, 160, 160, 160, 160, 224, 224, 224, 224};
 #endif
 
-/* The layer's sample in a pixel, (x, y) in grid units from its top-left corner */
+/* The layer's sample in a pixel, (x, y) in grid units from its top-left corner: CENTER_LAYER's, past the
+ * samples', is the centre */
 int2 sample_offset(int layer)
 {
 #if SAMPLES == 1
     return (int2)(HALF_PIXEL, HALF_PIXEL);
 #else
-    return (int2)(SAMPLE_X[layer], SAMPLE_Y[layer]);
+    return layer < SAMPLES ? (int2)(SAMPLE_X[layer], SAMPLE_Y[layer]) : (int2)(HALF_PIXEL, HALF_PIXEL);
 #endif
 }
 
-/* The visibility buffer's row of tile row r in a layer */
+/* The visibility buffer's row of tile row r in a layer, and the rows of all the layers */
 #define LAYER_ROW(layer, r) ((layer) * BAND_H + (r))
+#define LAYER_ROWS (BAND_H * RASTER_LAYERS)
 
 #endif

@@ -32,10 +32,10 @@ typedef union {
 /* multisampling (resolve.h) lights a pixel's triangles from one more row, after the layers' */
 #if SAMPLES > 1 && defined(SAMPLE_SHADING_PIXEL) && defined(OUTPUT_COLOR) && !defined(METHOD_FLAT)
 #define MULTISAMPLE
-#define RESOLVE_ROW (BAND_H * RASTER_LAYERS)
-#define TILE_ROWS (BAND_H * RASTER_LAYERS + 1)
+#define RESOLVE_ROW LAYER_ROWS
+#define TILE_ROWS (LAYER_ROWS + 1)
 #else
-#define TILE_ROWS (BAND_H * RASTER_LAYERS)
+#define TILE_ROWS LAYER_ROWS
 #endif
 
 #define ROW_CHUNK(row, c) ((row).v8[(c) / 8])

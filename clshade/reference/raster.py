@@ -185,12 +185,12 @@ def _rasterize_triangle(xy: np.ndarray, z: np.ndarray, w: np.ndarray, bary: np.n
     """
     area = int(_edge(xy[0], xy[1], int(xy[2][0]), int(xy[2][1])))
     # The bounding box in pixel indices: the pixels any of whose samples it may hold.
-    lo, hi = int(offsets.max()), int(offsets.min())
+    largest, least = int(offsets.max()), int(offsets.min())
     x_end, y_end = window.x0 + window.width - 1, window.y0 + window.height - 1
-    i_lo = max(window.x0, -((lo - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - lo) / 256)
-    i_hi = min(x_end, (int(xy[:, 0].max()) - hi) // SUBPIXEL)
-    j_lo = max(window.y0, -((lo - int(xy[:, 1].min())) // SUBPIXEL))
-    j_hi = min(y_end, (int(xy[:, 1].max()) - hi) // SUBPIXEL)
+    i_lo = max(window.x0, -((largest - int(xy[:, 0].min())) // SUBPIXEL))      # ceil((xmin - largest) / 256)
+    i_hi = min(x_end, (int(xy[:, 0].max()) - least) // SUBPIXEL)
+    j_lo = max(window.y0, -((largest - int(xy[:, 1].min())) // SUBPIXEL))
+    j_hi = min(y_end, (int(xy[:, 1].max()) - least) // SUBPIXEL)
     if i_lo > i_hi or j_lo > j_hi:
         return
     # Opposite edges: lambda_k is the edge function of the edge not touching vertex k.
