@@ -8,7 +8,8 @@ at three tessellations, a torus knot (Blinn-Phong) and a bumpy height field at a
 choice of method x precision (float64 where the device has cl_khr_fp64) x math x renormalize (Phong shading
 only) x kernels, the model staying the scene's own; and the accurate path of each method at 4 and 16 samples,
 supersampled and multisampled (anti_aliased()). Timing: --rounds rounds in which every variant draws one frame in
-turn (8-bit readback included, each variant's kernels built first), the order rotated each round; a variant's
+turn (8-bit readback included, each variant's kernels built first), the order rotated each round, then extra
+rounds of the baseline and the variants whose interval is still wider than +-5 % (time_scene); a variant's
 ms is the median of its rounds, and its "x baseline" the median of its per-round ratios to the baseline's frame
 of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR and max abs error of its float32 image
 against the ideal image, the float64 reference renderer integrated over each pixel's area (IDEAL_GRID x
@@ -21,35 +22,43 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
+import itertools
 import statistics
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import matplotlib
 import numpy as np
 from skimage.metrics import structural_similarity
 
 import clshade
-from clshade.choose import candidates as variants, label   # the variants --min-ssim chooses from
+from clshade.caches import cache_home, scene_digest, source_hash
+from clshade.choose import label
 from clshade.meshes import make_mesh
 from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import IDEAL_GRID, render_ideal
-from clshade.scene import METHODS, Camera, Light, Material, Output, Scene, Shading
+from clshade.scene import KERNELS, MATHS, METHODS, PRECISIONS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
-from clshade.timing import machine_description, warm_up
+from clshade.timing import machine_description, paired_ratio, warm_up
+import exact_sphere as exact_sphere_module
 from exact_sphere import exact_sphere
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
 COLUMNS = ["scene", "method", "model", "precision", "math", "renormalize", "kernels", "samples", "sample_shading",
-           "ms", "x_baseline", "x_low", "x_high", "ssim", "psnr", "max_abs", "ssim_exact"]
+           "ms", "rounds", "x_baseline", "x_low", "x_high", "ssim", "psnr", "max_abs", "ssim_exact"]
 BASELINE = {"method": "phong", "precision": "float32", "math": "precise", "renormalize": True,
             "kernels": "specialized", "samples": 1, "sample_shading": "sample"}   # the accurate default path
 BOOTSTRAP = 2000                                    # resamples of the paired ratios' median, for its interval
+HALF_WIDTH = 0.05                                   # extra rounds until each interval is within +-5 % of its ratio
+MAX_EXTRA_ROUNDS = 45
 DPI = 72                                            # keeps each PNG well under 300 KB
+EXACT_SOURCE = hashlib.sha256(Path(exact_sphere_module.__file__).read_bytes()).hexdigest()[:8]
+IDEAL_DIR = "bench-ideal"                           # under clshade's cache folder (clshade.caches.cache_home)
 COLOURS = {"flat": "tab:green", "gouraud": "tab:orange", "phong": "tab:blue"}
 
 
@@ -117,36 +126,68 @@ def anti_aliased() -> list[dict]:
 
 
 def bench_variants(fp64: bool) -> list[dict]:
-    """The variants --min-ssim chooses from at one sample, then the anti-aliased ones."""
-    return [{**v, "samples": 1, "sample_shading": "sample"} for v in variants(fp64)] + anti_aliased()
+    """Every variant at one sample (those --min-ssim chooses from, and the generic kernels), then the
+    anti-aliased ones."""
+    precisions = PRECISIONS if fp64 else ("float32",)
+    return [{**BASELINE, "method": method, "precision": precision, "math": math, "renormalize": renormalize,
+             "kernels": kernels} for method, precision, math, kernels in itertools.product(METHODS, precisions,
+                                                                                          MATHS, KERNELS)
+            for renormalize in ((True, False) if method == "phong" else (True,))] + anti_aliased()
 
 
 def time_scene(scene: Scene, device: Optional[str], rounds: int) -> tuple[list[dict], list[list[float]],
                                                                              list[np.ndarray], str]:
     """Every variant of one scene, where it runs (here, or a Dask worker): (the variants, each one's frame ms per
-    round, each one's float32 image, the device's label). Each round draws one frame of every variant, in an order
-    rotated from round to round, so that slow spells of a shared machine fall on all of them alike."""
+    round (NaN in a round it did not draw), each one's float32 image, the device's label). Each of `rounds` rounds
+    draws one frame of every variant, in an order rotated from round to round, so that slow spells of a shared
+    machine fall on all of them alike; then up to MAX_EXTRA_ROUNDS rounds draw the baseline and the variants whose
+    paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the largest part
+    of them)."""
     renderer = clshade.Renderer(scene, device=device)
     chosen = bench_variants(renderer.device.info.has_fp64)
     warm_up(lambda: renderer.render(dtype=np.uint8))
     for v in chosen:                                    # each variant's kernels built before any round
         renderer.render(dtype=np.uint8, **v)
-    times: list[list[float]] = [[] for _ in chosen]
-    for r in range(rounds):
-        for k in (np.arange(len(chosen)) + r) % len(chosen):
+    base = chosen.index(BASELINE)
+    times = np.full((len(chosen), rounds + MAX_EXTRA_ROUNDS), np.nan)
+    drawing, done = list(range(len(chosen))), 0
+    while done < rounds + MAX_EXTRA_ROUNDS:
+        if done >= rounds:   # the extra rounds: the baseline and the variants whose interval is still wide
+            drawing = [k for k in drawing if k == base or _wide(times[k, :done], times[base, :done])]
+            if drawing == [base]:
+                break
+        for k in np.roll(drawing, -done):
             start = time.perf_counter()
             renderer.render(dtype=np.uint8, **chosen[k])
-            times[k].append(1e3 * (time.perf_counter() - start))
+            times[k, done] = 1e3 * (time.perf_counter() - start)
+        done += 1
     images = [renderer.render(dtype=np.float32, **v) for v in chosen]
-    return chosen, times, images, renderer.device.info.label
+    return chosen, times[:, :done].tolist(), images, renderer.device.info.label
 
 
-def paired_ratio(times: Sequence[float], base: Sequence[float]) -> tuple[float, float, float]:
-    """The median of the per-round ratios times / base, and its 95 % bootstrap interval."""
-    ratios = np.asarray(times) / np.asarray(base)
-    resampled = np.random.default_rng(0).choice(ratios, (BOOTSTRAP, len(ratios)))
-    low, high = np.quantile(np.median(resampled, axis=1), [0.025, 0.975])
-    return float(np.median(ratios)), float(low), float(high)
+def _wide(times: np.ndarray, base: np.ndarray) -> bool:
+    """Whether the paired ratio's 95 % interval over the rounds drawn is wider than +-HALF_WIDTH of it."""
+    drawn = ~np.isnan(times)
+    x, low, high = paired_ratio(times[drawn], base[drawn], BOOTSTRAP)
+    return high - low > 2 * HALF_WIDTH * x
+
+
+def kept(kind: str, scene: Scene, compute: Callable[[], np.ndarray]) -> np.ndarray:
+    """An accurate image, computed once per scene (it takes minutes at 1920x1080) and kept in clshade's cache
+    folder (IDEAL_DIR), keyed on the scene, IDEAL_GRID and the sources of the reference and of exact_sphere.py."""
+    sources = source_hash(Path(clshade.reference.__file__).parent, (".py",)) + EXACT_SOURCE
+    path = cache_home() / IDEAL_DIR / f"{kind}-{scene_digest(scene)}-{IDEAL_GRID}-{sources}.npy"
+    try:
+        return np.load(path)
+    except (OSError, ValueError):
+        image = compute()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.save(path.with_suffix(".part.npy"), image)
+        path.with_suffix(".part.npy").replace(path)
+    except OSError:
+        pass   # not kept: computed again next time
+    return image
 
 
 def measure(case: Case, rounds: int, device: Optional[str], client=None) -> tuple[list[dict], dict, str]:
@@ -157,14 +198,18 @@ def measure(case: Case, rounds: int, device: Optional[str], client=None) -> tupl
     else:
         chosen, times, images_of, device_label = client.submit(time_scene, case.scene, device, rounds,
                                                                pure=False).result()
-    ideal = render_ideal(case.scene, method="phong", renormalize=True)     # once: it is slow
-    exact = exact_sphere(case.scene, *case.sphere, grid=IDEAL_GRID) if case.sphere else None
+    ideal = kept("ideal", case.scene, lambda: render_ideal(case.scene, method="phong", renormalize=True))
+    exact = kept("exact", case.scene, lambda: exact_sphere(case.scene, *case.sphere, grid=IDEAL_GRID)) \
+        if case.sphere else None
     rows, images = [], {"reference": ideal}
-    base = times[chosen.index(BASELINE)]
+    base = np.asarray(times[chosen.index(BASELINE)])
     for v, ms, image in zip(chosen, times, images_of):
         c = clshade.compare(image, ideal)
-        x, low, high = paired_ratio(ms, base)
-        rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": statistics.median(ms),
+        ms = np.asarray(ms)
+        drawn = ~np.isnan(ms)
+        x, low, high = paired_ratio(ms[drawn], base[drawn], BOOTSTRAP)
+        rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": float(np.median(ms[drawn])),
+                     "rounds": int(drawn.sum()),
                      "x_baseline": x, "x_low": low, "x_high": high, "ssim": c.ssim, "psnr": c.psnr,
                      "max_abs": c.max_abs, "ssim_exact": None if exact is None else clshade.compare(image, exact).ssim})
         if {**BASELINE, "method": v["method"]} == v:
@@ -225,12 +270,12 @@ def _row(rows: list[dict], **options) -> Optional[dict]:
 
 
 def _cells(r: dict) -> str:
-    return (f"| {r['ms']:.2f} | {r['x_baseline']:.2f} | {r['x_low']:.2f}-{r['x_high']:.2f} | {r['ssim']:.6f} "
+    return (f"| {r['ms']:.2f} | {r['rounds']} | {r['x_baseline']:.2f} | {r['x_low']:.2f}-{r['x_high']:.2f} | {r['ssim']:.6f} "
             f"| {r['psnr']:.2f} | {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
 
 
 def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str) -> None:
-    head, rule = "| ms | x baseline | 95 % interval | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 7
+    head, rule = "| ms | rounds | x baseline | 95 % interval | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 8
     lines = ["# Speed against accuracy of the shading variants", "", header, "", "![Pareto plot](pareto.png)", "",
              "## One change from the baseline", "", "| scene | change " + head, "| --- | --- |" + rule]
     by_scene = {case.name: [r for r in rows if r["scene"] == case.name] for case in cases}
@@ -374,8 +419,9 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
     header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; {rounds} rounds, each "
               f"drawing one frame of every variant in turn (one Renderer reused, 8-bit readback included, kernels "
-              f"built first); ms: a variant's median; x baseline: the median of its per-round ratios to the "
-              f"baseline's frame, with a 95 % bootstrap interval. SSIM, PSNR, max abs: the float32 image against "
+              f"built first), then up to {MAX_EXTRA_ROUNDS} more of the baseline and the variants whose interval "
+              f"is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a variant's median; x baseline: "
+              f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, PSNR, max abs: the float32 image against "
               f"the ideal image (the float64 reference integrated over each pixel, {IDEAL_GRID} x {IDEAL_GRID} "
               f"samples, Phong shading, renormalized, the scene's model); SSIM vs exact: against the ray-cast "
               f"sphere integrated the same way. Bold: the baseline (the accurate default path, one sample). Run "

@@ -25,6 +25,8 @@ from typing import Optional, Sequence
 
 import pyopencl as cl
 
+from clshade.caches import cache_home
+
 CACHE_ENV = "CLSHADE_CACHE_DIR"
 
 
@@ -33,8 +35,7 @@ def cache_dir() -> Optional[Path]:
     chosen = os.environ.get(CACHE_ENV)
     if chosen is not None:
         return Path(chosen) if chosen else None
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "clshade" / "programs"
+    return cache_home() / "programs"
 
 
 def binary_path(device: cl.Device, source: str, options: Sequence[str]) -> Optional[Path]:

@@ -16,7 +16,6 @@ Only what a child measured is kept there: a time-out or a crash is that process'
 from __future__ import annotations
 
 import functools
-import hashlib
 import json
 import os
 import subprocess
@@ -27,6 +26,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Optional, Sequence
 
+from clshade.caches import cache_home, read_json, source_hash, write_json
 from clshade.device import DeviceInfo, kernel_dir
 
 PROBE_SIZE = (1280, 720)   # large enough for the raster stage to rank devices as full frames do
@@ -49,22 +49,12 @@ class Probe:
 
 
 def cache_path() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "clshade" / "devices.json"
+    return cache_home() / "devices.json"
 
 
 def _code_hash() -> str:
     """The kernel sources' and the host package's: a fix in either is measured again."""
-    return _hash_of(kernel_dir(), (".cl", ".h")) + _hash_of(Path(__file__).resolve().parent, (".py",))
-
-
-@functools.lru_cache(maxsize=8)   # a Renderer made without a device asks each time: read the sources once
-def _hash_of(directory: Path, suffixes: tuple[str, ...]) -> str:
-    digest = hashlib.sha256()
-    for path in sorted(directory.iterdir()):
-        if path.suffix in suffixes:
-            digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()[:16]
+    return source_hash(kernel_dir(), (".cl", ".h")) + source_hash(Path(__file__).resolve().parent, (".py",))
 
 
 @functools.lru_cache(maxsize=1)
@@ -78,30 +68,6 @@ def _version() -> str:
 def probe_key(info: DeviceInfo) -> str:
     return (f"{info.label} | driver {info.device.driver_version.strip()} | clshade {_version()} | "
             f"code {_code_hash()}")
-
-
-def _read_cache() -> dict:
-    try:
-        cached = json.loads(cache_path().read_text())
-        return cached if isinstance(cached, dict) else {}
-    except (OSError, ValueError):
-        return {}   # none yet, or unreadable: measure again
-
-
-def _write_cache(cached: dict) -> None:
-    path = cache_path()
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        # written aside and renamed: a reader in another process sees the old file or the new one, whole
-        with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".tmp") as out:
-            try:
-                json.dump(cached, out, indent=1, sort_keys=True)
-            except BaseException:
-                os.unlink(out.name)
-                raise
-        os.replace(out.name, path)
-    except OSError:
-        pass   # a read-only home: this process keeps its results, the next one measures again
 
 
 # this process's results, whatever the cache file could keep: a probe is measured once per process at most
@@ -126,16 +92,16 @@ def probe(info: DeviceInfo, *, refresh: bool = False) -> Probe:
     in any case)."""
     key = probe_key(info)
     if not refresh:
-        known = _RESULTS.get(key) or _from_entry(_read_cache().get(key))
+        known = _RESULTS.get(key) or _from_entry(read_json(cache_path()).get(key))
         if known is not None:
             _RESULTS[key] = known
             return known
     result, lasting = _measure_in_child(info)
     _RESULTS[key] = result
     if lasting:
-        cached = _read_cache()   # another process may have added devices meanwhile
+        cached = read_json(cache_path())   # another process may have added devices meanwhile
         cached[key] = asdict(result)
-        _write_cache(cached)
+        write_json(cache_path(), cached)
     return result
 
 

@@ -7,7 +7,7 @@ import platform
 import statistics
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -42,6 +42,15 @@ def frame_times_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM
 
 def median_frame_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM_UP_S, **options: object) -> float:
     return statistics.median(frame_times_ms(renderer, frames, warm_up_s, **options))
+
+
+def paired_ratio(times: Sequence[float], base: Sequence[float], resamples: int = 2000) -> tuple[float, float, float]:
+    """The median of the per-round ratios times / base (frames of the same rounds), and its 95 % bootstrap
+    interval (a fixed seed: the same times give the same interval)."""
+    ratios = np.asarray(times) / np.asarray(base)
+    resampled = np.random.default_rng(0).choice(ratios, (resamples, len(ratios)))
+    low, high = np.quantile(np.median(resampled, axis=1), [0.025, 0.975])
+    return float(np.median(ratios)), float(low), float(high)
 
 
 def machine_description(device_label: str) -> str:

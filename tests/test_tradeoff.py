@@ -10,6 +10,7 @@ BENCH = Path(__file__).resolve().parent.parent / "bench"
 
 
 def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))   # the ideal images it keeps
     monkeypatch.syspath_prepend(str(BENCH))       # bench/ is scripts, not a package: tradeoff imports exact_sphere
     tradeoff = importlib.import_module("tradeoff")
     # The default device only: this tests the script, and the kernel tests already cover each compiler.
@@ -20,10 +21,10 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
         reader = csv.DictReader(f)
         rows = list(reader)
     assert reader.fieldnames == ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
-                                 "samples", "sample_shading", "ms", "x_baseline", "x_low", "x_high", "ssim", "psnr",
+                                 "samples", "sample_shading", "ms", "rounds", "x_baseline", "x_low", "x_high", "ssim", "psnr",
                                  "max_abs", "ssim_exact"]
     expected = tradeoff.bench_variants(has_fp64)
-    # every variant --min-ssim chooses from, and each method's accurate path at 4 and 16 samples (flat's once)
+    # every variant at one sample, and each method's accurate path at 4 and 16 samples (flat's once)
     assert len(rows) == len(expected) == (32 if has_fp64 else 16) + 10
     labels = [tradeoff.label({**r, "renormalize": r["renormalize"] == "True"}) for r in rows]
     assert sorted(labels) == sorted(tradeoff.label(v) for v in expected)      # each variant once
@@ -31,6 +32,7 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
         assert r["scene"] == "sphere-8x16" and r["model"] == "phong"
         assert float(r["ms"]) > 0 and 0 < float(r["ssim"]) <= 1 and 0 <= float(r["ssim_exact"]) <= 1
         assert float(r["x_low"]) <= float(r["x_baseline"]) <= float(r["x_high"])
+        assert 2 <= int(r["rounds"]) <= 2 + tradeoff.MAX_EXTRA_ROUNDS
     accurate = rows[labels.index("phong/f32/precise/renorm/spec")]
     assert float(accurate["x_baseline"]) == 1.0
     # against the ideal image, the area's mean, anti-aliasing is what brings the silhouettes closer
@@ -43,6 +45,7 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
 
 
 def test_tradeoff_on_a_dask_cluster_writes_the_same_rows(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     # each scene's rounds a task of a worker process, timed there: the same variants and images
     monkeypatch.syspath_prepend(str(BENCH))
     tradeoff = importlib.import_module("tradeoff")
