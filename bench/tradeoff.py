@@ -270,12 +270,13 @@ def _row(rows: list[dict], **options) -> Optional[dict]:
 
 
 def _cells(r: dict) -> str:
-    return (f"| {r['ms']:.2f} | {r['rounds']} | {r['x_baseline']:.2f} | {r['x_low']:.2f}-{r['x_high']:.2f} | {r['ssim']:.6f} "
-            f"| {r['psnr']:.2f} | {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
+    return (f"| {r['ms']:.2f} | {r['rounds']} | {r['x_baseline']:.2f} | {r['x_low']:.2f}-{r['x_high']:.2f} "
+            f"| {r['ssim']:.6f} | {r['psnr']:.2f} | {r['max_abs']:.4f} | {_fmt(r['ssim_exact'], 6) or 'n/a'} |")
 
 
 def write_markdown(rows: list[dict], cases: list[Case], path: Path, header: str) -> None:
-    head, rule = "| ms | rounds | x baseline | 95 % interval | SSIM | PSNR dB | max abs | SSIM vs exact |", " ---: |" * 8
+    head = "| ms | rounds | x baseline | 95 % interval | SSIM | PSNR dB | max abs | SSIM vs exact |"
+    rule = " ---: |" * 8
     lines = ["# Speed against accuracy of the shading variants", "", header, "", "![Pareto plot](pareto.png)", "",
              "## One change from the baseline", "", "| scene | change " + head, "| --- | --- |" + rule]
     by_scene = {case.name: [r for r in rows if r["scene"] == case.name] for case in cases}
@@ -421,10 +422,11 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
               f"drawing one frame of every variant in turn (one Renderer reused, 8-bit readback included, kernels "
               f"built first), then up to {MAX_EXTRA_ROUNDS} more of the baseline and the variants whose interval "
               f"is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a variant's median; x baseline: "
-              f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, PSNR, max abs: the float32 image against "
-              f"the ideal image (the float64 reference integrated over each pixel, {IDEAL_GRID} x {IDEAL_GRID} "
-              f"samples, Phong shading, renormalized, the scene's model); SSIM vs exact: against the ray-cast "
-              f"sphere integrated the same way. Bold: the baseline (the accurate default path, one sample). Run "
+              f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, "
+              f"PSNR, max abs: the float32 image against the ideal image (the float64 reference integrated over "
+              f"each pixel, {IDEAL_GRID} x {IDEAL_GRID} samples, Phong shading, renormalized, the scene's model); "
+              f"SSIM vs exact: against the ray-cast sphere integrated the same way. Bold: the baseline (the "
+              f"accurate default path, one sample). Run "
               f"time {time.perf_counter() - start:.0f} s.")
     write_csv(rows, out_dir / "tradeoff.csv")
     write_markdown(rows, cases, out_dir / "tradeoff.md", header)
