@@ -21,7 +21,7 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
            cull: Optional[str] = None, precision: Optional[str] = None, math: Optional[str] = None,
            renormalize: Optional[bool] = None, kernels: Optional[str] = None,
            samples: Optional[int] = None, sample_shading: Optional[str] = None,
-           min_ssim: Optional[float] = None,
+           min_ssim: Optional[float] = None, choice_cache: bool = True,
            outputs: Union[None, str, Sequence[str]] = None) -> Union[np.ndarray, Frame]:
     """Renders a scene (or a scene file) once.
 
@@ -30,9 +30,10 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
     size=(width, height) replaces the output size (fov_y stays, the aspect follows), samples (1, 4 or 16) its
     `[output] samples` (anti-aliasing). The other keywords override the scene's `[shading]` table; None keeps
     the scene's value. device: see clshade.device.
-    min_ssim=S instead picks method, precision, math, renormalize and kernels: the fastest variant whose SSIM
-    against the accurate image meets S on a probe of this scene (clshade.choose; the choice is logged to the
-    "clshade" logger at INFO level).
+    min_ssim=S instead picks method, precision, math, renormalize, kernels, samples and sample_shading: the fastest
+    variant whose SSIM against the ideal image meets S on this scene, its frames of `dtype` (clshade.choose; the
+    choice and its cost are logged to the "clshade" logger at INFO level). What it measures is kept per scene, size,
+    dtype and device; choice_cache=False measures afresh and keeps nothing.
     """
     if outputs is not None:
         outputs = validate_outputs(outputs)   # before anything is built
@@ -42,7 +43,8 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
                                sample_shading=sample_shading)
     if min_ssim is not None:
         given = [name for name, value in dict(method=method, precision=precision, math=math,
-                                              renormalize=renormalize, kernels=kernels).items() if value is not None]
+                                              renormalize=renormalize, kernels=kernels, samples=samples,
+                                              sample_shading=sample_shading).items() if value is not None]
         if given:
             raise UsageError(f"min_ssim chooses {', '.join(given)} itself: give one or the other")
         from clshade.choose import choose_variant
@@ -50,7 +52,7 @@ def render(scene_or_path: Union[Scene, str, Path], *, method: Optional[str] = No
         from clshade.device_choice import choose_device
         # the probe's device is the frame's: the chosen variant is built already
         device = ComputeDevice(choose_device(device))
-        choice = choose_variant(scene, min_ssim, device=device)
+        choice = choose_variant(scene, min_ssim, device=device, dtype=dtype, cache=choice_cache)
         log.info(choice.describe())
         scene = scene.with_options(**choice.chosen.options)
     return Renderer(scene, device=device).render(dtype=dtype, outputs=outputs)

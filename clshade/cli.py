@@ -45,8 +45,12 @@ def _parser() -> argparse.ArgumentParser:
                              "give --outputs color")
     _add_shading_options(render)
     render.add_argument("--min-ssim", type=float, metavar="S",
-                        help="choose the fastest variant whose SSIM against the accurate image meets S on this "
-                             "scene (instead of --method/--precision/--math/--renormalize/--kernels)")
+                        help="choose the fastest variant whose SSIM against the ideal image meets S on this scene "
+                             "(instead of --method/--precision/--math/--renormalize/--kernels/--samples/"
+                             "--sample-shading); what it measures is kept per scene, size and device, so the same "
+                             "call again decides at once")
+    render.add_argument("--no-choice-cache", action="store_true",
+                        help="with --min-ssim: measure afresh, neither using nor keeping earlier measurements")
 
     compare = commands.add_parser("compare", help="SSIM, PSNR and max abs error of two images (PNG or .npy)")
     compare.add_argument("a", type=Path)
@@ -152,7 +156,7 @@ def _render(args: argparse.Namespace) -> None:
     rendered = render(scene, method=args.method, model=args.model, size=size, device=args.device, cull=args.cull,
                       precision=args.precision, math=args.math, renormalize=args.renormalize,
                       kernels=args.kernels, samples=args.samples, sample_shading=args.sample_shading,
-                      min_ssim=args.min_ssim, outputs=outputs)
+                      min_ssim=args.min_ssim, choice_cache=not args.no_choice_cache, outputs=outputs)
     frame = None if outputs is None else rendered
     image = rendered if frame is None else frame["color"] if "color" in frame else None
     if args.output is not None:

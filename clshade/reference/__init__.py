@@ -39,15 +39,17 @@ import numpy as np
 from clshade.reference.camera import look_at, look_at_rotation, opencv_projection, orthographic, perspective
 from clshade.reference.outputs import OUTPUTS, render_reference_outputs
 from clshade.reference.raster import Visibility, coverage_reference, rasterize_reference, rasterize_samples
-from clshade.reference.samples import IDEAL_GRID, SAMPLE_POSITIONS, grid_positions, render_ideal, render_sampled
+from clshade.reference.samples import (IDEAL_GRID, SAMPLE_POSITIONS, grid_positions, render_ideal,
+                                       render_ideal_crops, render_sampled)
 # _eye_relative_lights: for bench/exact_sphere.py
 from clshade.reference.shading import _eye_relative_lights, lighting, shade_reference  # noqa: F401
 from clshade.scene import Scene
 
 __all__ = ["IDEAL_GRID", "OUTPUTS", "SAMPLE_POSITIONS", "Visibility", "coverage_reference", "grid_positions",
            "lighting", "look_at", "look_at_rotation", "opencv_projection", "orthographic", "perspective",
-           "rasterize_reference", "rasterize_samples", "render_ideal", "render_reference", "render_reference_frame",
-           "render_reference_outputs", "render_sampled", "shade_reference"]
+           "rasterize_reference", "rasterize_samples", "render_ideal", "render_ideal_crops", "render_reference",
+           "render_reference_frame", "render_reference_outputs", "render_sampled",
+           "shade_reference"]
 
 
 def render_reference(scene: Scene, *, method: Optional[str] = None, model: Optional[str] = None,

@@ -15,7 +15,7 @@ import numpy as np
 
 from clshade.constants import SUBPIXEL
 from clshade.reference.geometry import _prepare, _Triangles
-from clshade.reference.raster import Visibility, _rasterize, _window
+from clshade.reference.raster import Visibility, _rasterize, _window, _Window
 from clshade.reference.shading import _image, _shading_options
 from clshade.scene import SAMPLE_SHADINGS, Scene
 
@@ -51,12 +51,26 @@ def render_sampled(scene: Scene, positions: Sequence[Position], *, sample_shadin
                    crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
     """(H, W, 3) float64: each pixel the mean of its samples at `positions`, lit as sample_shading says.
     method, model, renormalize, crop: as for render_reference."""
+    return _render_crops(scene, positions, [crop], sample_shading=sample_shading, method=method, model=model,
+                         renormalize=renormalize)[0]
+
+
+def _render_crops(scene: Scene, positions: Sequence[Position], crops: Sequence[Optional[tuple]], *,
+                  sample_shading: str = "sample", method: Optional[str] = None, model: Optional[str] = None,
+                  renormalize: Optional[bool] = None) -> list[np.ndarray]:
+    """render_sampled's image of each of `crops`, the geometry prepared once for all of them."""
     if sample_shading not in SAMPLE_SHADINGS:
         raise ValueError(f"sample_shading: expected one of {', '.join(SAMPLE_SHADINGS)}, got {sample_shading!r}")
     method, model, renormalize = _shading_options(scene, method, model, renormalize)
     offsets = _offsets(positions)
-    window = _window(scene, crop)
+    windows = [_window(scene, crop) for crop in crops]
     tris = _prepare(scene)
+    return [_render_window(scene, tris, window, offsets, sample_shading, method, model, renormalize)
+            for window in windows]
+
+
+def _render_window(scene: Scene, tris: _Triangles, window: _Window, offsets: np.ndarray, sample_shading: str,
+                   method: str, model: str, renormalize: bool) -> np.ndarray:
     image = np.empty((window.height, window.width, 3))
     rows = max(1, STRIP_SAMPLES // (window.width * len(offsets)))
     for top in range(0, window.height, rows):
@@ -98,5 +112,11 @@ def render_ideal(scene: Scene, *, grid: int = IDEAL_GRID, method: Optional[str] 
                  crop: Optional[tuple[int, int, int, int]] = None) -> np.ndarray:
     """The ideal image: each pixel's area integrated over a grid x grid regular grid of samples, every one lit
     (by default in Phong shading, renormalized, as the accurate image is)."""
-    return render_sampled(scene, grid_positions(grid), method=method, model=model, renormalize=renormalize,
-                          crop=crop)
+    return render_ideal_crops(scene, [crop], grid=grid, method=method, model=model, renormalize=renormalize)[0]
+
+
+def render_ideal_crops(scene: Scene, crops: Sequence[Optional[tuple[int, int, int, int]]], *,
+                       grid: int = IDEAL_GRID, method: Optional[str] = None, model: Optional[str] = None,
+                       renormalize: Optional[bool] = None) -> list[np.ndarray]:
+    """render_ideal's image of each of `crops`, the geometry prepared once (--min-ssim's tiles)."""
+    return _render_crops(scene, grid_positions(grid), crops, method=method, model=model, renormalize=renormalize)
