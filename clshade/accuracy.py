@@ -39,8 +39,8 @@ if TYPE_CHECKING:
     from clshade.renderer import Renderer
 
 TILE = 8              # px: a probed tile's side (a 14 x 14 window with its margins)
-PROBE_PIXELS = 8192   # px, margins included: the most ideal image drawn to probe every tile near geometry
-PROBE_TILES = 12      # tiles drawn where the near-geometry tiles do not fit PROBE_PIXELS (about 1 s for ogre)
+PROBE_PIXELS = 8192   # px: the largest window of geometry and margin whose ideal image is drawn whole (exact)
+PROBE_TILES = 12      # tiles drawn where the geometry does not fit PROBE_PIXELS (1.2 s of reference for ogre)
 FLOOR = 0.1           # of the draw probability, spread evenly over the pixels near geometry
 MARGIN = SSIM_WINDOW // 2
 SSIM_C1, SSIM_C2 = 0.01 ** 2, 0.03 ** 2   # scikit-image's constants, data_range 1
@@ -50,7 +50,7 @@ MAX_THREADS = 8       # bands of rows of the SSIM map against the proxy
 @dataclass(frozen=True)
 class Estimate:
     ssim: float       # of the whole frame against its ideal image
-    error: float      # standard error of the estimate; 0 where every tile near geometry was probed
+    error: float      # standard error of the estimate; 0 where one window held the geometry (exact)
 
     def __str__(self) -> str:
         return f"{self.ssim:.5f}" + (f" +- {self.error:.5f}" if self.error else "")
@@ -64,7 +64,7 @@ class _Tile:
 
 
 class AccuracyProbe:
-    """The ideal image of the frame's probed tiles, drawn once; `estimate(image)` for each variant's frame.
+    """The ideal image of the frame's probed window or tiles, drawn once; `estimate(image)` for each variant's frame.
     triangle_ids and accurate: the frame's (H, W) ids and its image in the accurate path, proxy: that path's frame
     at 16 samples; method and renormalize: the ideal image's (the accurate path's) shading."""
 
