@@ -20,7 +20,6 @@ import statistics
 import subprocess
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -39,8 +38,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def scene_at(name: str, size: tuple[int, int]) -> clshade.Scene:
-    case = load_case(name)
-    return replace(case, scene=case.scene.with_options(size=size)).scene
+    return load_case(name).scene.with_options(size=size)
 
 
 def child(name: str, size: tuple[int, int], targets: Sequence[float], device: Optional[str]) -> None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import replace
 from typing import Optional, Sequence
 
 import numpy as np
@@ -29,7 +28,7 @@ from tradeoff import DEFAULT_SCENES, kept, load_case
 def rows_of(name: str, size: tuple[int, int], device: Optional[str], dtype: type) -> tuple[list[str], list, str, str]:
     """The scene's table rows, its (|estimate - whole|, |in errors|) pairs, a line on its probe, the device."""
     case = load_case(name)
-    scene = replace(case, scene=case.scene.with_options(size=size)).scene
+    scene = case.scene.with_options(size=size)
     ideal = kept("ideal", scene, lambda: render_ideal(scene, method="phong", renormalize=True))
     renderer = Renderer(scene, device=device)
     start = time.perf_counter()

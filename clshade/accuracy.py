@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 
 TILE = 8              # px: a probed tile's side (a 14 x 14 window with its margins)
 PROBE_PIXELS = 8192   # px: the largest window of geometry and margin whose ideal image is drawn whole (exact)
-PROBE_TILES = 12      # tiles drawn where the geometry does not fit PROBE_PIXELS (1.2 s of reference for ogre)
+PROBE_TILES = 12      # tiles drawn where the geometry does not fit PROBE_PIXELS
 FLOOR = 0.1           # of the draw probability, spread evenly over the pixels near geometry
 MARGIN = SSIM_WINDOW // 2
 SSIM_C1, SSIM_C2 = 0.01 ** 2, 0.03 ** 2   # scikit-image's constants, data_range 1
@@ -114,7 +114,7 @@ class AccuracyProbe:
 
     def _tiles(self, edges: np.ndarray) -> list[_Tile]:
         """Every tile with pixels near geometry, each with its share of the draw."""
-        tiles, measures, counts = [], [], []
+        windows, masks, measures, counts = [], [], [], []
         for y in range(MARGIN, self.height - MARGIN, TILE):
             for x in range(MARGIN, self.width - MARGIN, TILE):
                 w, h = min(TILE, self.width - MARGIN - x), min(TILE, self.height - MARGIN - y)
@@ -122,15 +122,14 @@ class AccuracyProbe:
                 if near.any():
                     mask = np.zeros((h + 2 * MARGIN, w + 2 * MARGIN), dtype=bool)
                     mask[MARGIN:MARGIN + h, MARGIN:MARGIN + w] = near
-                    tiles.append(_Tile((x - MARGIN, y - MARGIN, w + 2 * MARGIN, h + 2 * MARGIN), mask))
+                    windows.append((x - MARGIN, y - MARGIN, w + 2 * MARGIN, h + 2 * MARGIN))
+                    masks.append(mask)
                     measures.append(float(edges[y:y + h, x:x + w][near].sum()))
                     counts.append(int(near.sum()))
-        if not tiles:
-            return []
         measures, counts = np.asarray(measures), np.asarray(counts, dtype=np.float64)
         floor = counts / counts.sum()
         shares = floor if measures.sum() == 0 else (1.0 - FLOOR) * measures / measures.sum() + FLOOR * floor
-        return [_Tile(t.window, t.near, float(s)) for t, s in zip(tiles, shares)]
+        return [_Tile(window, mask, float(share)) for window, mask, share in zip(windows, masks, shares)]
 
     def estimate(self, image: np.ndarray) -> Estimate:
         """The SSIM of `image` (the whole frame, float or 8-bit) against the frame's ideal image."""
@@ -176,7 +175,7 @@ class _SimilarityMap:
     mean over the channels), valid MARGIN pixels inside the edges, within 1e-6 of structural_similarity(full=True)
     per pixel. Each variant's estimate needs one over a 1080p frame's geometry, so: in float32, the fixed image's
     local means and variances computed once, and in bands of rows on threads (SciPy's filters and NumPy's
-    arithmetic release the GIL): about five times as fast as structural_similarity."""
+    arithmetic release the GIL)."""
 
     def __init__(self, fixed: np.ndarray):
         self.fixed = np.moveaxis(np.asarray(fixed, dtype=np.float32), -1, 0)
@@ -185,17 +184,21 @@ class _SimilarityMap:
         cores = [height * k // count for k in range(count + 1)]
         # each band: the rows it gives (core) and those it reads, MARGIN more on each side
         self.bands = [(max(0, lo - MARGIN), min(height, hi + MARGIN), lo, hi) for lo, hi in zip(cores, cores[1:])]
-        self.moments = self._each_band(lambda lo, hi: _box(np.stack([self.fixed[:, lo:hi],
-                                                                     self.fixed[:, lo:hi] ** 2])))
+        self.moments = self._each_band(lambda k: _box(np.stack([self._rows(self.fixed, k),
+                                                                self._rows(self.fixed, k) ** 2])))
 
     def __call__(self, image: np.ndarray) -> np.ndarray:
         image = np.moveaxis(np.asarray(image, dtype=np.float32), -1, 0)
-        return np.concatenate(self._each_band(lambda lo, hi, k: self._band(image[:, lo:hi], k), numbered=True))
+        return np.concatenate(self._each_band(lambda k: self._band(image, k)))
 
-    def _band(self, a: np.ndarray, k: int) -> np.ndarray:
-        lo, hi, core_lo, core_hi = self.bands[k]
-        mean_b, bb = self.moments[k]
-        mean_a, aa, ab = _box(np.stack([a, a * a, a * self.fixed[:, lo:hi]]))
+    def _rows(self, image: np.ndarray, k: int) -> np.ndarray:
+        """The rows band k reads of a (channel, row, column) image."""
+        return image[:, self.bands[k][0]:self.bands[k][1]]
+
+    def _band(self, image: np.ndarray, k: int) -> np.ndarray:
+        lo, _, core_lo, core_hi = self.bands[k]
+        a, mean_b, bb = self._rows(image, k), *self.moments[k]
+        mean_a, aa, ab = _box(np.stack([a, a * a, a * self._rows(self.fixed, k)]))
         unbiased = np.float32(SSIM_WINDOW ** 2 / (SSIM_WINDOW ** 2 - 1))
         var_a, var_b, cov = (unbiased * (aa - mean_a * mean_a), unbiased * (bb - mean_b * mean_b),
                              unbiased * (ab - mean_a * mean_b))
@@ -204,12 +207,12 @@ class _SimilarityMap:
                       / ((mean_a * mean_a + mean_b * mean_b + c1) * (var_a + var_b + c2))).mean(axis=0)
         return similarity[core_lo - lo:core_hi - lo]
 
-    def _each_band(self, work, numbered: bool = False) -> list:
-        calls = [(lo, hi, k) if numbered else (lo, hi) for k, (lo, hi, _, _) in enumerate(self.bands)]
-        if len(calls) == 1:
-            return [work(*calls[0])]
-        with ThreadPoolExecutor(len(calls)) as pool:
-            return list(pool.map(lambda call: work(*call), calls))
+    def _each_band(self, work) -> list:
+        """work(k) for each band k, in order."""
+        if len(self.bands) == 1:
+            return [work(0)]
+        with ThreadPoolExecutor(len(self.bands)) as pool:
+            return list(pool.map(work, range(len(self.bands))))
 
 
 def _box(stack: np.ndarray) -> np.ndarray:

@@ -2,9 +2,9 @@
 
 Accuracy: each variant's frame (float32, or the 8-bit one a PNG holds) against the ideal image (the float64
 reference integrated over each pixel), estimated by clshade.accuracy; a variant meets the target where the
-estimate, less CONFIDENCE_Z times its standard error, does (bench/probe_accuracy.py: on the benchmark's six scenes
-at 1920x1080 every estimate was within 7e-5 of the whole frame's SSIM, and within 4.6 of its errors; where one
-window holds the geometry there is no error). Speed: the variants that meet it, timed in interleaved rounds
+estimate, less CONFIDENCE_Z times its standard error, does (the error is an indication, not a bound:
+docs/tradeoff.md, "--min-ssim", gives how close bench/probe_accuracy.py found it; where one window holds the
+geometry there is no error). Speed: the variants that meet it, timed in interleaved rounds
 (clshade.timing.paired_ratio), their frames of the same type: each variant is built once. Where the race cannot
 tell the fastest from others, the first of them in the candidates' order is the pick, so that a tie is settled
 the same way every time.
@@ -17,9 +17,9 @@ target (the best of two frames each): it cannot be the fastest. A frame bit-iden
 math where the compiler emits the same code) takes that one's estimate, and is raced as that one. Whether float64
 helps at all is asked once, of the accurate path at one sample: where it changes the SSIM by less than
 PRECISION_MATTERS the float64 variants are dropped. Generic kernels are not offered: they compute what the
-specialized ones do with the lights read at run time, as accurately, and were never faster (docs/tradeoff.md: for
-Phong shading 1.12-2.07x slower; for flat and Gouraud the same within noise, which would make a pick between the
-two a coin toss).
+specialized ones do with the lights read at run time, as accurately, and were never faster (docs/tradeoff.md,
+"What it shows"); for flat and Gouraud shading they tie within noise, which would make a pick between the
+two a coin toss.
 
 What it learns (each probed variant's SSIM, the frame times that decided what to probe, each race's times and
 pick) is kept per scene, size and device (CHOICES_FILE, keyed on the scene's content, the frame's dtype, clshade's
@@ -28,6 +28,7 @@ code, the reference's and the device's driver), so that the same call again deci
 """
 from __future__ import annotations
 
+import collections
 import hashlib
 import itertools
 import statistics
@@ -57,7 +58,7 @@ MAX_ROUNDS = 60              # cheap frames, the noisiest, fit many rounds in RA
 RACE_BUDGET_S = 1.0         # the race stops after this long once MIN_ROUNDS are done
 TIE = 0.05                  # a contender this much slower than the leader (the median of their ratios) is tied
 SLOWER = 1.5                # an anti-aliased variant this much slower than one that met S (best frames) is not probed
-CLEARLY_SLOWER = 1.10       # a contender is out once its ratio to the leader is above this with 95 % confidence
+CLEARLY_SLOWER = 1.10       # a contender is out once the low end of its ratio's interval to the leader is above
 CHOICES_FILE = "choices.json"
 CACHED_SCENES = 64          # entries the cache keeps, the most recently written
 
@@ -251,7 +252,7 @@ class _Session:
     def __init__(self, scene: Scene, compute: ComputeDevice, learnt: _Learnt, dtype: type):
         self.scene, self.compute, self.learnt, self.dtype = scene, compute, learnt, dtype
         self._renderer: Optional[Renderer] = None
-        self.costs: dict[str, float] = {}
+        self.costs: dict[str, float] = collections.defaultdict(float)   # seconds, in the order first spent
         self.probed = False          # whether any variant was probed in this call
         self._probe: Optional[AccuracyProbe] = None
         self._frames: dict[bytes, str] = {}         # the first variant probed to draw each frame, by its digest
@@ -274,14 +275,13 @@ class _Session:
             start = time.perf_counter()
             frame = self._drawn.pop(name, None)
             frame = self.renderer.render(dtype=self.dtype, **options) if frame is None else frame
-            digest = hashlib.blake2b(frame.tobytes(), digest_size=16).digest()
-            if digest in self._frames:   # variants that compile to the same code draw the same frame
-                self.learnt.twins[name] = self._frames[digest]
-            else:
-                self._frames[digest] = name
-            self.learnt.accuracy[name] = self._probe.estimate(frame) if name not in self.learnt.twins else \
-                self.learnt.accuracy[self._frames[digest]]
-            self.costs["variants"] = self.costs.get("variants", 0.0) + time.perf_counter() - start
+            first = self._frames.setdefault(hashlib.blake2b(frame.tobytes(), digest_size=16).digest(), name)
+            if first == name:
+                self.learnt.accuracy[name] = self._probe.estimate(frame)
+            else:   # variants that compile to the same code draw the same frame
+                self.learnt.twins[name] = first
+                self.learnt.accuracy[name] = self.learnt.accuracy[first]
+            self.costs["variants"] += time.perf_counter() - start
             self.probed = True
         return self.learnt.accuracy[name]
 
@@ -295,14 +295,14 @@ class _Session:
                 self._drawn[name] = self.renderer.render(dtype=self.dtype, **options)
                 best = min(best, 1e3 * (time.perf_counter() - tick))
             self.learnt.frame_ms[name] = best
-            self.costs["variants"] = self.costs.get("variants", 0.0) + time.perf_counter() - start
+            self.costs["variants"] += time.perf_counter() - start
         return self.learnt.frame_ms[name]
 
     def _cannot_win(self, variant: dict, met: list[Measurement]) -> bool:
         """Whether a variant that has met the target already costs less by construction, or, for an anti-aliased
         variant, is over SLOWER times as fast (each's best of two frames): either way this one cannot be the
-        fastest. One-sample variants are all probed: they are within 2x of each other, where a noisy frame
-        would decide which of two twins is probed, and the pick's label would follow it."""
+        fastest. One-sample variants are all probed: none is much dearer than another, and a noisy frame would
+        decide which of two twins is probed, and the pick's label would follow it."""
         if any(costs_no_more(m.options, variant) for m in met):
             return True
         if variant["samples"] == 1 or not met or label(variant) in self.learnt.accuracy:
@@ -353,7 +353,7 @@ class _Session:
             leader = min(running, key=lambda k: statistics.median(times[k]))
             intervals = {k: paired_ratio(times[k], times[leader])[1:] for k in running if k != leader}
             if all(low > 1.0 + TIE or high <= 1.0 + TIE for low, high in intervals.values()):
-                break    # each other contender is tied with the leader, or slower than a tie, with 95 % confidence
+                break    # each other contender's interval lies within a tie of the leader, or beyond it
             running = [k for k in running if k == leader or intervals[k][0] <= CLEARLY_SLOWER]
         leader = min(running, key=lambda k: statistics.median(times[k]))
         ratios = {k: paired_ratio(times[k], times[leader]) for k in running if k != leader}
