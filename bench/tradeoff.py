@@ -7,14 +7,14 @@ Without SCENE it draws the built-in scenes (DEFAULT_SCENES): a uv-sphere with a 
 at three tessellations, a torus knot (Blinn-Phong) and a bumpy height field at a grazing angle. A variant is one
 choice of method x precision (float64 where the device has cl_khr_fp64) x math x renormalize (Phong shading
 only) x kernels, the model staying the scene's own; and the accurate path of each method at 4 and 16 samples,
-supersampled and multisampled (anti_aliased()). Timing: --rounds rounds in which every variant draws one frame in
-turn (8-bit readback included, each variant's kernels built first), the order rotated each round, then extra
-rounds of the baseline and the variants whose interval is still wider than +-5 % (time_scene); a variant's
-ms is the median of its rounds, and its "x baseline" the median of its per-round ratios to the baseline's frame
-of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR and max abs error of its float32 image
-against the ideal image, the float64 reference renderer integrated over each pixel's area (IDEAL_GRID x
-IDEAL_GRID samples, Phong shading, renormalized, the scene's model); the spheres also against the exact sphere
-integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out; DIR/WxH with several sizes):
+supersampled and multisampled (anti_aliased()). Timing: --rounds rounds in which every variant takes a turn, an
+untimed frame and then the median of TURN_FRAMES frames (8-bit readback included, each variant's kernels built
+first), the order shuffled each round, then extra rounds of the baseline and the variants whose interval is still
+wider than +-5 % (time_scene); a variant's ms is the median of its turns, and its "x baseline" the median of its
+per-round ratios to the baseline's turn of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR
+and max abs error of its float32 image against the ideal image, the float64 reference renderer integrated over
+each pixel's area (IDEAL_GRID x IDEAL_GRID samples, Phong shading, renormalized, the scene's model); the spheres
+also against the exact sphere integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out; DIR/WxH with several sizes):
 tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png, gouraud_vs_phong_<scene>.png and
 silhouette_<scene>.png (a crop at 1, 4 and 16 samples beside the ideal image's).
 """
@@ -42,7 +42,7 @@ from clshade.procedural import bumpy_plane, torus_knot, uv_sphere
 from clshade.reference import IDEAL_GRID, render_ideal
 from clshade.scene import KERNELS, MATHS, METHODS, PRECISIONS, Camera, Light, Material, Output, Scene, Shading
 from clshade.scenefile import parse_size
-from clshade.timing import machine_description, paired_ratio, warm_up
+from clshade.timing import TURN_FRAMES, machine_description, paired_ratio, settled_turn_ms, warm_up
 import exact_sphere as exact_sphere_module
 from exact_sphere import exact_sphere
 
@@ -139,10 +139,12 @@ def time_scene(scene: Scene, device: Optional[str], rounds: int) -> tuple[list[d
                                                                              list[np.ndarray], str]:
     """Every variant of one scene, where it runs (here, or a Dask worker): (the variants, each one's frame ms per
     round (NaN in a round it did not draw), each one's float32 image, the device's label). Each of `rounds` rounds
-    draws one frame of every variant, in an order rotated from round to round, so that slow spells of a shared
-    machine fall on all of them alike; then up to MAX_EXTRA_ROUNDS rounds draw the baseline and the variants whose
-    paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the largest part
-    of them)."""
+    gives every variant a turn (settled_turn_ms: a frame to settle, then the median of TURN_FRAMES), so that slow
+    spells of a shared machine fall on all of them alike, in an order shuffled from round to round (a fixed seed
+    per round): a turn still depends a little on the one before it, which a fixed cycle would make a bias of the
+    same variants in every round. Then up to MAX_EXTRA_ROUNDS rounds give turns to the baseline and the variants
+    whose paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the
+    largest part of them)."""
     renderer = clshade.Renderer(scene, device=device)
     chosen = bench_variants(renderer.device.info.has_fp64)
     warm_up(lambda: renderer.render(dtype=np.uint8))
@@ -156,10 +158,8 @@ def time_scene(scene: Scene, device: Optional[str], rounds: int) -> tuple[list[d
             drawing = [k for k in drawing if k == base or _wide(times[k, :done], times[base, :done])]
             if drawing == [base]:
                 break
-        for k in np.roll(drawing, -done):
-            start = time.perf_counter()
-            renderer.render(dtype=np.uint8, **chosen[k])
-            times[k, done] = 1e3 * (time.perf_counter() - start)
+        for k in np.random.default_rng(done).permutation(drawing):
+            times[k, done] = settled_turn_ms(lambda: renderer.render(dtype=np.uint8, **chosen[k]))
         done += 1
     images = [renderer.render(dtype=np.float32, **v) for v in chosen]
     return chosen, times[:, :done].tolist(), images, renderer.device.info.label
@@ -419,8 +419,9 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
         plot_silhouette(case, images, out_dir / f"silhouette_{case.name}.png")
         print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
     header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; {rounds} rounds, each "
-              f"drawing one frame of every variant in turn (one Renderer reused, 8-bit readback included, kernels "
-              f"built first), then up to {MAX_EXTRA_ROUNDS} more of the baseline and the variants whose interval "
+              f"giving every variant a turn in a shuffled order, an untimed frame and then the median of "
+              f"{TURN_FRAMES} frames (one Renderer reused, 8-bit readback included, kernels built first), then up "
+              f"to {MAX_EXTRA_ROUNDS} more of the baseline and the variants whose interval "
               f"is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a variant's median; x baseline: "
               f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, "
               f"PSNR, max abs: the float32 image against the ideal image (the float64 reference integrated over "

@@ -13,13 +13,14 @@ Only what can change the answer is measured. A variant costs no more than anothe
 differs from it only in fewer samples (multisampled and supersampled are not ordered), float32 for float64, or
 no renormalization (`costs_no_more`): such a variant is tried first, and where it meets the target the dearer one
 is neither probed nor timed. Nor is an anti-aliased variant over SLOWER times as slow as one that has met the
-target (the best of two frames each): it cannot be the fastest. A frame bit-identical to one probed already (fast
-math where the compiler emits the same code) takes that one's estimate, and is raced as that one. Whether float64
+target (the best of two frames each), or one that costs no less, by construction, than a variant found that
+slow: it cannot be the fastest. A frame bit-identical to one probed already (fast math where the compiler emits
+the same code) takes that one's estimate, and is raced as that one. Whether float64
 helps at all is asked once, of the accurate path at one sample: where it changes the SSIM by less than
 PRECISION_MATTERS the float64 variants are dropped. Generic kernels are not offered: they compute what the
 specialized ones do with the lights read at run time, as accurately, and were never faster (docs/tradeoff.md,
-"What it shows"); for flat and Gouraud shading they tie within noise, which would make a pick between the
-two a coin toss.
+"What it shows"); for flat and Gouraud shading they cost a few per cent more, within noise, which would make a
+pick between the two a coin toss.
 
 What it learns (each probed variant's SSIM, the frame times that decided what to probe, each race's times and
 pick) is kept per scene, size and device (CHOICES_FILE, keyed on the scene's content, the frame's dtype, clshade's
@@ -257,6 +258,7 @@ class _Session:
         self._probe: Optional[AccuracyProbe] = None
         self._frames: dict[bytes, str] = {}         # the first variant probed to draw each frame, by its digest
         self._drawn: dict[str, np.ndarray] = {}     # the frame timed last of a variant not probed yet
+        self._too_slow: list[dict] = []              # anti-aliased variants over SLOWER times as slow as a met one
 
     @property
     def renderer(self) -> Renderer:
@@ -300,14 +302,22 @@ class _Session:
 
     def _cannot_win(self, variant: dict, met: list[Measurement]) -> bool:
         """Whether a variant that has met the target already costs less by construction, or, for an anti-aliased
-        variant, is over SLOWER times as fast (each's best of two frames): either way this one cannot be the
-        fastest. One-sample variants are all probed: none is much dearer than another, and a noisy frame would
-        decide which of two twins is probed, and the pick's label would follow it."""
+        variant, whether it is over SLOWER times as slow as the fastest that has (each's best of two frames), or
+        costs no less by construction than one that was: either way this one cannot be the fastest. One-sample
+        variants are all probed: none is much dearer than another, and a noisy frame would decide which of two
+        twins is probed, and the pick's label would follow it."""
         if any(costs_no_more(m.options, variant) for m in met):
             return True
         if variant["samples"] == 1 or not met or label(variant) in self.learnt.accuracy:
             return False
-        return self._frame_ms(variant) > SLOWER * min(self._frame_ms(m.options) for m in met)
+        # the met variants' best frame only falls as more meet S: a variant too slow once stays too slow, and so
+        # does every one that costs at least what it does (16 samples where 4 were too slow)
+        if any(costs_no_more(slow, variant) for slow in self._too_slow):
+            return True
+        if self._frame_ms(variant) > SLOWER * min(self._frame_ms(m.options) for m in met):
+            self._too_slow.append(variant)
+            return True
+        return False
 
     def probe_all(self, min_ssim: float) -> list[Measurement]:
         """Every candidate, cheapest first, probed where it can still be the fastest to meet min_ssim."""

@@ -15,6 +15,7 @@ from clshade.renderer import Renderer
 
 
 WARM_UP_S = 0.5
+TURN_FRAMES = 3   # timed frames of a turn in interleaved rounds (settled_turn_ms)
 
 
 def warm_up(draw: Callable[[], object], seconds: float = WARM_UP_S) -> None:
@@ -31,13 +32,26 @@ def frame_times_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM
                    **options: object) -> list[float]:
     """Wall times in ms of `frames` frames drawn with `options`, after warm_up(..., warm_up_s): 0 for one
     frame where the process has warmed up already."""
-    warm_up(lambda: renderer.render(dtype=np.uint8, **options), warm_up_s)
-    times = []
-    for _ in range(frames):
-        start = time.perf_counter()
+    def draw() -> None:
         renderer.render(dtype=np.uint8, **options)
-        times.append((time.perf_counter() - start) * 1e3)
-    return times
+
+    warm_up(draw, warm_up_s)
+    return [_timed_ms(draw) for _ in range(frames)]
+
+
+def _timed_ms(draw: Callable[[], object]) -> float:
+    start = time.perf_counter()
+    draw()
+    return (time.perf_counter() - start) * 1e3
+
+
+def settled_turn_ms(draw: Callable[[], object], frames: int = TURN_FRAMES) -> float:
+    """One turn of a variant in rounds of several: an untimed frame, then the median ms of `frames` frames. A cheap
+    frame drawn right after other variants' frames takes longer than one drawn after its own, by an amount that
+    depends on which variants those were: timed alone, its ratio to the baseline would depend on the round's
+    company (docs/tradeoff.md, "How it is measured")."""
+    draw()
+    return statistics.median(_timed_ms(draw) for _ in range(frames))
 
 
 def median_frame_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM_UP_S, **options: object) -> float:

@@ -68,6 +68,25 @@ def test_a_dearer_variant_is_measured_only_where_no_cheaper_one_met_the_target(d
     assert choice.chosen.options["samples"] > 1, choice.describe()
 
 
+def test_what_costs_no_less_than_a_variant_found_too_slow_is_not_timed(monkeypatch):
+    from clshade.accuracy import Estimate
+    from clshade.choose import SLOWER, Measurement, _Learnt, _Session
+
+    accurate = next(o for o in candidates(False) if o["method"] == "phong" and o["renormalize"]
+                    and o["samples"] == 1 and o["math"] == "precise")
+    flat_x4, flat_x16 = ({**accurate, "method": "flat", "samples": k, "sample_shading": "sample"} for k in (4, 16))
+    gouraud_x4 = {**flat_x4, "method": "gouraud"}
+    frame_ms = {label(accurate): 10.0, label(flat_x4): 10.0 * SLOWER + 1, label(gouraud_x4): 10.0 * SLOWER - 1}
+    timed = []
+    session = _Session(default_scene(), None, _Learnt(None), np.float32)   # no frame is drawn: times are given
+    monkeypatch.setattr(session, "_frame_ms", lambda options: timed.append(label(options)) or frame_ms[label(options)])
+    met = [Measurement(accurate, Estimate(0.9999, 0.0))]
+    assert session._cannot_win(flat_x4, met)          # over SLOWER times as slow as the met variant
+    assert session._cannot_win(flat_x16, met)         # costs no less than flat_x4: not timed
+    assert not session._cannot_win(gouraud_x4, met)   # within SLOWER, and another method: it can still win
+    assert label(flat_x16) not in timed and label(flat_x4) in timed and label(gouraud_x4) in timed
+
+
 def test_candidates_come_cheapest_first_and_are_each_a_variant_once():
     options = candidates(True)
     assert len({label(o) for o in options}) == len(options) == 16 + 10

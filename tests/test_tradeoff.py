@@ -64,3 +64,20 @@ def test_tradeoff_on_a_dask_cluster_writes_the_same_rows(tmp_path, monkeypatch):
     assert [(r["ssim"], r["max_abs"], r["ssim_exact"]) for r in there] == \
         [(r["ssim"], r["max_abs"], r["ssim_exact"]) for r in here]
     assert all(r["ms"] > 0 for r in there)
+
+
+def test_a_turn_settles_with_an_untimed_frame_then_takes_the_median(monkeypatch):
+    # a fake clock that each drawn frame moves on by its own duration: the first (settling) frame is slow
+    from clshade import timing
+    now = [0.0]
+    monkeypatch.setattr(timing.time, "perf_counter", lambda: now[0])
+    durations = iter([0.050, 0.004, 0.030, 0.002])
+    drawn = []
+
+    def draw():
+        drawn.append(next(durations))
+        now[0] += drawn[-1]
+
+    assert timing.TURN_FRAMES == 3
+    assert abs(timing.settled_turn_ms(draw) - 4.0) < 1e-9    # the median of 4, 30 and 2 ms; the 50 ms frame untimed
+    assert len(drawn) == 1 + timing.TURN_FRAMES
