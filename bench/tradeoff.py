@@ -14,9 +14,9 @@ wider than +-5 % (time_scene); a variant's ms is the median of its turns, and it
 per-round ratios to the baseline's turn of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR
 and max abs error of its float32 image against the ideal image, the float64 reference renderer integrated over
 each pixel's area (IDEAL_GRID x IDEAL_GRID samples, Phong shading, renormalized, the scene's model); the spheres
-also against the exact sphere integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out; DIR/WxH with several sizes):
-tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png, gouraud_vs_phong_<scene>.png and
-silhouette_<scene>.png (a crop at 1, 4 and 16 samples beside the ideal image's).
+also against the exact sphere integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out;
+DIR/WxH with several sizes): tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png,
+gouraud_vs_phong_<scene>.png and silhouette_<scene>.png (a crop at 1, 4 and 16 samples beside the ideal image's).
 """
 from __future__ import annotations
 

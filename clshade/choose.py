@@ -15,9 +15,9 @@ no renormalization (`costs_no_more`): such a variant is tried first, and where i
 is neither probed nor timed. Nor is an anti-aliased variant over SLOWER times as slow as one that has met the
 target (the best of two frames each), or one that costs no less, by construction, than a variant found that
 slow: it cannot be the fastest. A frame bit-identical to one probed already (fast math where the compiler emits
-the same code) takes that one's estimate, and is raced as that one. Whether float64
-helps at all is asked once, of the accurate path at one sample: where it changes the SSIM by less than
-PRECISION_MATTERS the float64 variants are dropped. Generic kernels are not offered: they compute what the
+the same code) takes that one's estimate, and is raced as that one. Whether float64 helps at all is asked once, of
+the accurate path at one sample: where it changes the SSIM by less than PRECISION_MATTERS the float64 variants are
+dropped. Generic kernels are not offered: they compute what the
 specialized ones do with the lights read at run time, as accurately, and were never faster (docs/tradeoff.md,
 "What it shows"); for flat and Gouraud shading they cost a few per cent more, within noise, which would make a
 pick between the two a coin toss.
@@ -49,7 +49,7 @@ from clshade.errors import UsageError
 from clshade.probe import probe_key
 from clshade.renderer import Renderer
 from clshade.scene import MATHS, METHODS, SAMPLE_COUNTS, SAMPLE_SHADINGS, Scene
-from clshade.timing import paired_ratio
+from clshade.timing import paired_ratio, timed_ms
 
 CHOSEN_KEYS = ("method", "precision", "math", "renormalize", "kernels", "samples", "sample_shading")
 CONFIDENCE_Z = 3.0          # a variant meets S where its SSIM estimate - CONFIDENCE_Z x its error does
@@ -351,9 +351,7 @@ class _Session:
         running, start, rounds = list(range(len(contenders))), time.perf_counter(), 0
         while rounds < MAX_ROUNDS and (rounds < MIN_ROUNDS or time.perf_counter() - start < RACE_BUDGET_S):
             for k in running[rounds % len(running):] + running[:rounds % len(running)]:
-                tick = time.perf_counter()
-                draw[k]()
-                times[k].append(1e3 * (time.perf_counter() - tick))
+                times[k].append(timed_ms(draw[k]))
             rounds += 1
             if rounds < MIN_ROUNDS:
                 continue

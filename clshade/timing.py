@@ -36,10 +36,11 @@ def frame_times_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM
         renderer.render(dtype=np.uint8, **options)
 
     warm_up(draw, warm_up_s)
-    return [_timed_ms(draw) for _ in range(frames)]
+    return [timed_ms(draw) for _ in range(frames)]
 
 
-def _timed_ms(draw: Callable[[], object]) -> float:
+def timed_ms(draw: Callable[[], object]) -> float:
+    """Wall time in ms of one draw()."""
     start = time.perf_counter()
     draw()
     return (time.perf_counter() - start) * 1e3
@@ -51,7 +52,7 @@ def settled_turn_ms(draw: Callable[[], object], frames: int = TURN_FRAMES) -> fl
     depends on which variants those were: timed alone, its ratio to the baseline would depend on the round's
     company (docs/tradeoff.md, "How it is measured")."""
     draw()
-    return statistics.median(_timed_ms(draw) for _ in range(frames))
+    return statistics.median(timed_ms(draw) for _ in range(frames))
 
 
 def median_frame_ms(renderer: Renderer, frames: int = 10, warm_up_s: float = WARM_UP_S, **options: object) -> float:
