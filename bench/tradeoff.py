@@ -9,14 +9,15 @@ choice of method x precision (float64 where the device has cl_khr_fp64) x math x
 only) x kernels, the model staying the scene's own; and the accurate path of each method at 4 and 16 samples,
 supersampled and multisampled (anti_aliased()). Timing: --rounds rounds in which every variant takes a turn, an
 untimed frame and then the median of TURN_FRAMES frames (8-bit readback included, each variant's kernels built
-first), the order shuffled each round, then extra rounds of the baseline and the variants whose interval is still
-wider than +-5 % (time_scene); a variant's ms is the median of its turns, and its "x baseline" the median of its
-per-round ratios to the baseline's turn of the same round, with a 95 % bootstrap interval. Accuracy: SSIM, PSNR
-and max abs error of its float32 image against the ideal image, the float64 reference renderer integrated over
-each pixel's area (IDEAL_GRID x IDEAL_GRID samples, Phong shading, renormalized, the scene's model); the spheres
-also against the exact sphere integrated the same way (bench/exact_sphere.py). Writes to DIR (default bench-out;
-DIR/WxH with several sizes): tradeoff.md (tables sorted by ms), tradeoff.csv, pareto.png,
-gouraud_vs_phong_<scene>.png and silhouette_<scene>.png (a crop at 1, 4 and 16 samples beside the ideal image's).
+first), the order shuffled each round, the rounds in PASSES passes over the scenes (time_scenes), then extra rounds
+of the baseline and the variants whose interval is still wider than +-5 % (time_scene); a variant's ms is the median
+of its turns, and its "x baseline" the median of its per-round ratios to the baseline's turn of the same round, with
+a 95 % bootstrap interval. Accuracy: SSIM, PSNR and max abs error of its float32 image against the ideal image, the
+float64 reference renderer integrated over each pixel's area (IDEAL_GRID x IDEAL_GRID samples, Phong shading,
+renormalized, the scene's model); the spheres also against the exact sphere integrated the same way
+(bench/exact_sphere.py). Writes to DIR (default bench-out; DIR/WxH with several sizes): tradeoff.md (tables sorted
+by ms), tradeoff.csv, pareto.png, gouraud_vs_phong_<scene>.png and silhouette_<scene>.png (a crop at 1, 4 and 16
+samples beside the ideal image's).
 """
 from __future__ import annotations
 
@@ -56,6 +57,7 @@ BASELINE = {"method": "phong", "precision": "float32", "math": "precise", "renor
 BOOTSTRAP = 2000                                    # resamples of the paired ratios' median, for its interval
 HALF_WIDTH = 0.05                                   # extra rounds until each interval is within +-5 % of its ratio
 MAX_EXTRA_ROUNDS = 45
+PASSES = 3                                          # over the scenes, each a share of every scene's rounds
 DPI = 72                                            # keeps each PNG well under 300 KB
 EXACT_SOURCE = hashlib.sha256(Path(exact_sphere_module.__file__).read_bytes()).hexdigest()[:8]
 IDEAL_DIR = "bench-ideal"                           # under clshade's cache folder (clshade.caches.cache_home)
@@ -135,34 +137,71 @@ def bench_variants(fp64: bool) -> list[dict]:
             for renormalize in ((True, False) if method == "phong" else (True,))] + anti_aliased()
 
 
-def time_scene(scene: Scene, device: Optional[str], rounds: int) -> tuple[list[dict], list[list[float]],
-                                                                             list[np.ndarray], str]:
-    """Every variant of one scene, where it runs (here, or a Dask worker): (the variants, each one's frame ms per
-    round (NaN in a round it did not draw), each one's float32 image, the device's label). Each of `rounds` rounds
-    gives every variant a turn (settled_turn_ms: a frame to settle, then the median of TURN_FRAMES), so that slow
-    spells of a shared machine fall on all of them alike, in an order shuffled from round to round (a fixed seed
-    per round): a turn still depends a little on the one before it, which a fixed cycle would make a bias of the
-    same variants in every round. Then up to MAX_EXTRA_ROUNDS rounds give turns to the baseline and the variants
-    whose paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the
-    largest part of them)."""
+def time_scene(scene: Scene, device: Optional[str], rounds: Sequence[int],
+               earlier: Optional[np.ndarray] = None) -> tuple[np.ndarray, str]:
+    """Rounds of every variant (bench_variants) of one scene, where they run (here, or a Dask worker): (each variant's
+    frame ms in each of `rounds`, NaN in a round it did not draw; the device's label). A round gives every variant a
+    turn (settled_turn_ms: a frame to settle, then the median of TURN_FRAMES), so that slow spells of a shared machine
+    fall on all of them alike, in an order shuffled from round to round (the round's number its seed): a turn still
+    depends a little on the one before it, which a fixed cycle would make a bias of the same variants in every round.
+    Given `earlier` (the times of the rounds before), the rounds are extra ones: turns for the baseline and the variants
+    whose paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the largest part
+    of them), until none is left."""
     renderer = clshade.Renderer(scene, device=device)
     chosen = bench_variants(renderer.device.info.has_fp64)
     warm_up(lambda: renderer.render(dtype=np.uint8))
     for v in chosen:                                    # each variant's kernels built before any round
         renderer.render(dtype=np.uint8, **v)
     base = chosen.index(BASELINE)
-    times = np.full((len(chosen), rounds + MAX_EXTRA_ROUNDS), np.nan)
-    drawing, done = list(range(len(chosen))), 0
-    while done < rounds + MAX_EXTRA_ROUNDS:
-        if done >= rounds:   # the extra rounds: the baseline and the variants whose interval is still wide
-            drawing = [k for k in drawing if k == base or _wide(times[k, :done], times[base, :done])]
+    times = np.full((len(chosen), len(rounds)), np.nan)
+    drawing = list(range(len(chosen)))
+    for done, seed in enumerate(rounds):
+        if earlier is not None:
+            so_far = np.concatenate([earlier, times[:, :done]], axis=1)
+            drawing = [k for k in drawing if k == base or _wide(so_far[k], so_far[base])]
             if drawing == [base]:
+                times = times[:, :done]
                 break
-        for k in np.random.default_rng(done).permutation(drawing):
+        for k in np.random.default_rng(seed).permutation(drawing):
             times[k, done] = settled_turn_ms(lambda: renderer.render(dtype=np.uint8, **chosen[k]))
-        done += 1
-    images = [renderer.render(dtype=np.float32, **v) for v in chosen]
-    return chosen, times[:, :done].tolist(), images, renderer.device.info.label
+    return times, renderer.device.info.label
+
+
+def draw_variants(scene: Scene, device: Optional[str]) -> tuple[list[dict], list[np.ndarray]]:
+    """The variants (bench_variants, for the device) and each one's float32 image, where it runs."""
+    renderer = clshade.Renderer(scene, device=device)
+    chosen = bench_variants(renderer.device.info.has_fp64)
+    return chosen, [renderer.render(dtype=np.float32, **v) for v in chosen]
+
+
+def time_scenes(cases: Sequence[Case], rounds: int, device: Optional[str], client=None,
+                progress: Callable[[str], None] = print) -> list[tuple[np.ndarray, str]]:
+    """Each case's times (variants x rounds) and device label, as time_scene gives them. The `rounds` rounds of each
+    scene come in PASSES passes over the scenes, so that a slow spell of the machine (minutes long) falls on some
+    of every scene's rounds rather than on all of one scene's, where it would move that scene's ratios (a slow
+    spell does not slow every variant alike); then each scene's extra rounds. With client (a dask.distributed
+    Client), each scene's pass is a task, timed on its worker, the same worker for a scene's passes where it can."""
+    passes = np.array_split(np.arange(rounds), min(PASSES, rounds))
+    times: list[list[np.ndarray]] = [[] for _ in cases]                 # each case's passes, then its extra rounds
+    for number, seeds in enumerate(passes, 1):
+        done = _on(client, time_scene, [(c.scene, device, seeds.tolist()) for c in cases])
+        for mine, (drawn, _) in zip(times, done):
+            mine.append(drawn)
+        progress(f"pass {number} of {len(passes)}: {len(seeds)} rounds of each of {len(cases)} scenes")
+    extra = list(range(rounds, rounds + MAX_EXTRA_ROUNDS))
+    earlier = [np.concatenate(mine, axis=1) for mine in times]
+    done = _on(client, time_scene, [(c.scene, device, extra, t) for c, t in zip(cases, earlier)])
+    return [(np.concatenate([t, drawn], axis=1), label_) for t, (drawn, label_) in zip(earlier, done)]
+
+
+def _on(client, function: Callable, calls: list[tuple]) -> list:
+    """function(*call) for each call: here, or as tasks of client (a dask.distributed Client) at once, the k-th call
+    on the k-th worker where it can (a scene's rounds then stay on one machine, as each round's ratios do)."""
+    if client is None:
+        return [function(*call) for call in calls]
+    workers = sorted(client.scheduler_info()["workers"])
+    return client.gather([client.submit(function, *call, pure=False, workers=[workers[k % len(workers)]],
+                                        allow_other_workers=True) for k, call in enumerate(calls)])
 
 
 def _wide(times: np.ndarray, base: np.ndarray) -> bool:
@@ -190,22 +229,17 @@ def kept(kind: str, scene: Scene, compute: Callable[[], np.ndarray]) -> np.ndarr
     return image
 
 
-def measure(case: Case, rounds: int, device: Optional[str], client=None) -> tuple[list[dict], dict, str]:
-    """Rows (COLUMNS) for every variant, the images the Gouraud-vs-Phong figure shows, the device's label. With
-    client (a dask.distributed Client), the scene's rounds are one task, timed on its worker."""
-    if client is None:
-        chosen, times, images_of, device_label = time_scene(case.scene, device, rounds)
-    else:
-        chosen, times, images_of, device_label = client.submit(time_scene, case.scene, device, rounds,
-                                                               pure=False).result()
+def accuracy_rows(case: Case, chosen: list[dict], times: np.ndarray,
+                  images_of: list[np.ndarray]) -> tuple[list[dict], dict]:
+    """Rows (COLUMNS) for every variant of one scene, from its times (time_scenes) and its variants and images
+    (draw_variants), and the images the scene's figures show."""
     ideal = kept("ideal", case.scene, lambda: render_ideal(case.scene, method="phong", renormalize=True))
     exact = kept("exact", case.scene, lambda: exact_sphere(case.scene, *case.sphere, grid=IDEAL_GRID)) \
         if case.sphere else None
     rows, images = [], {"reference": ideal}
-    base = np.asarray(times[chosen.index(BASELINE)])
+    base = times[chosen.index(BASELINE)]
     for v, ms, image in zip(chosen, times, images_of):
         c = clshade.compare(image, ideal)
-        ms = np.asarray(ms)
         drawn = ~np.isnan(ms)
         x, low, high = paired_ratio(ms[drawn], base[drawn], BOOTSTRAP)
         rows.append({"scene": case.name, "model": case.scene.shading.model, **v, "ms": float(np.median(ms[drawn])),
@@ -216,7 +250,7 @@ def measure(case: Case, rounds: int, device: Optional[str], client=None) -> tupl
             images[v["method"]] = image
         if {**BASELINE, "samples": v["samples"]} == v:
             images[f"x{v['samples']}"] = image
-    return rows, images, device_label
+    return rows, images
 
 
 def pareto(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -409,19 +443,23 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
     (ssim_exact None where no exact image applies)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    start, cases, rows = time.perf_counter(), [], []
-    for name in scenes:
-        case = load_case(name)
-        case = replace(case, scene=case.scene.with_options(size=size))
-        case_rows, images, device_label = measure(case, rounds, device, client)
-        cases, rows = cases + [case], rows + case_rows
+    start = time.perf_counter()
+    cases = [load_case(name) for name in scenes]
+    cases = [replace(case, scene=case.scene.with_options(size=size)) for case in cases]
+    timed = time_scenes(cases, rounds, device, client,
+                        lambda done: print(f"{done}, {time.perf_counter() - start:.0f} s so far", flush=True))
+    rows = []
+    for case, (times, device_label) in zip(cases, timed):
+        chosen, images_of = _on(client, draw_variants, [(case.scene, device)])[0]   # a scene at a time: 1 GB at 1080p
+        case_rows, images = accuracy_rows(case, chosen, times, images_of)
+        rows += case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
         plot_silhouette(case, images, out_dir / f"silhouette_{case.name}.png")
-        print(f"{case.name}: {len(case_rows)} variants, {time.perf_counter() - start:.0f} s so far", flush=True)
     header = (f"Machine: {machine_description(device_label)}.  \n{size[0]}x{size[1]} pixels; {rounds} rounds, each "
               f"giving every variant a turn in a shuffled order, an untimed frame and then the median of "
-              f"{TURN_FRAMES} frames (one Renderer reused, 8-bit readback included, kernels built first), then up "
-              f"to {MAX_EXTRA_ROUNDS} more of the baseline and the variants whose interval "
+              f"{TURN_FRAMES} frames (8-bit readback included, kernels built first), in {min(PASSES, rounds)} passes "
+              f"over the scenes (a Renderer each), then up to {MAX_EXTRA_ROUNDS} more of the baseline and the "
+              f"variants whose interval "
               f"is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a variant's median; x baseline: "
               f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, "
               f"PSNR, max abs: the float32 image against the ideal image (the float64 reference integrated over "

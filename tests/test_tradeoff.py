@@ -5,6 +5,8 @@ import csv
 import importlib
 from pathlib import Path
 
+import numpy as np
+
 
 BENCH = Path(__file__).resolve().parent.parent / "bench"
 
@@ -81,3 +83,51 @@ def test_a_turn_settles_with_an_untimed_frame_then_takes_the_median(monkeypatch)
     assert timing.TURN_FRAMES == 3
     assert abs(timing.settled_turn_ms(draw) - 4.0) < 1e-9    # the median of 4, 30 and 2 ms; the 50 ms frame untimed
     assert len(drawn) == 1 + timing.TURN_FRAMES
+
+
+def test_the_rounds_come_in_passes_over_the_scenes_then_the_extra_rounds(monkeypatch):
+    # a slow spell of the machine then falls on a share of every scene's rounds; time_scene is replaced by a record
+    monkeypatch.syspath_prepend(str(BENCH))
+    tradeoff = importlib.import_module("tradeoff")
+    calls = []
+
+    def time_scene(scene, device, rounds, earlier=None):
+        calls.append((scene, list(rounds), None if earlier is None else earlier.shape[1]))
+        return np.full((2, len(rounds) if earlier is None else 1), float(len(calls))), "fake"
+
+    monkeypatch.setattr(tradeoff, "time_scene", time_scene)
+    monkeypatch.setattr(tradeoff, "PASSES", 3)
+    cases = [tradeoff.Case("a", "scene a"), tradeoff.Case("b", "scene b")]
+    timed = tradeoff.time_scenes(cases, 7, None, progress=lambda done: None)
+    assert calls == [("scene a", [0, 1, 2], None), ("scene b", [0, 1, 2], None), ("scene a", [3, 4], None),
+                     ("scene b", [3, 4], None), ("scene a", [5, 6], None), ("scene b", [5, 6], None),
+                     ("scene a", list(range(7, 7 + tradeoff.MAX_EXTRA_ROUNDS)), 7),
+                     ("scene b", list(range(7, 7 + tradeoff.MAX_EXTRA_ROUNDS)), 7)]
+    # each scene's times are its own passes', in order, then its extra rounds'
+    assert timed[0][0][0].tolist() == [1, 1, 1, 3, 3, 5, 5, 7] and timed[1][0][0].tolist() == [2, 2, 2, 4, 4, 6, 6, 8]
+
+
+def test_agree_counts_the_rows_within_the_limit_and_names_each_scenes_baselines(tmp_path, monkeypatch, capsys):
+    monkeypatch.syspath_prepend(str(BENCH))
+    tradeoff = importlib.import_module("tradeoff")
+    agree = importlib.import_module("agree")
+    base = {"scene": "s", **tradeoff.BASELINE, "model": "phong", "rounds": 15, "x_low": 1, "x_high": 1, "ssim": 1,
+            "psnr": 40, "max_abs": 0, "ssim_exact": None}
+    flat = {**base, "method": "flat"}
+    tradeoff.write_csv([{**base, "ms": 10.0, "x_baseline": 1.0}, {**flat, "ms": 4.0, "x_baseline": 0.40}],
+                       tmp_path / "a.csv")
+    tradeoff.write_csv([{**base, "ms": 12.0, "x_baseline": 1.0}, {**flat, "ms": 5.4, "x_baseline": 0.45}],
+                       tmp_path / "b.csv")
+    assert agree.main([str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--out", str(tmp_path / "t.md")]) == 1
+    out = capsys.readouterr().out
+    assert "within 10 %: 1 of 2 rows" in out and "largest 12.5 % (s, flat/f32/precise/spec: 0.400 and 0.450)" in out
+    assert "s: baseline 10.00 and 12.00 ms (20 % apart), 1 rows outside" in out
+    assert "| s | flat/f32/precise/spec | 0.40 | 0.45 | 12.5 |" in (tmp_path / "t.md").read_text()
+    assert agree.main([str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--within", "15"]) == 0
+    # files that cannot be compared: named, exit status 2, no traceback
+    tradeoff.write_csv([{**base, "ms": 10.0, "x_baseline": 1.0}], tmp_path / "c.csv")
+    (tmp_path / "d.csv").write_text("scene,ms\ns,1\n")
+    for other, why in (("c.csv", "different variants (one of them has s: flat/f32/precise/spec)"),
+                       ("d.csv", "d.csv: not a bench/tradeoff.py CSV (no method"), ("e.csv", "No such file")):
+        assert agree.main([str(tmp_path / "a.csv"), str(tmp_path / other)]) == 2
+        assert why in capsys.readouterr().err
