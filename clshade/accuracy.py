@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from clshade.compare import SSIM_WINDOW, as_unit_float, compare
+from clshade.errors import UsageError
 from clshade.reference import render_ideal_crops
 from clshade.scene import SAMPLE_COUNTS, Scene
 
@@ -78,8 +79,9 @@ class AccuracyProbe:
         inside = np.zeros(shows.shape, dtype=bool)
         inside[MARGIN:self.height - MARGIN, MARGIN:self.width - MARGIN] = True
         self.near = _near_geometry(shows) & inside
-        far = np.argwhere(~self.near & inside)
-        self.far_pixel = tuple(far[0]) if len(far) else None           # where the frame shows its background
+        far = ~self.near & inside
+        first = int(np.argmax(far))                                     # the first True, without listing them all
+        self.far_pixel = np.unravel_index(first, far.shape) if far.flat[first] else None   # the frame's background
         rows, cols = np.nonzero(self.near)
         self.proxy, self.box = None, None
         if min(self.width, self.height) < SSIM_WINDOW:                  # SSIM's window shrinks: the whole frame
@@ -115,17 +117,21 @@ class AccuracyProbe:
     def _tiles(self, edges: np.ndarray) -> list[_Tile]:
         """Every tile with pixels near geometry, each with its share of the draw."""
         windows, masks, measures, counts = [], [], [], []
-        for y in range(MARGIN, self.height - MARGIN, TILE):
-            for x in range(MARGIN, self.width - MARGIN, TILE):
-                w, h = min(TILE, self.width - MARGIN - x), min(TILE, self.height - MARGIN - y)
-                near = self.near[y:y + h, x:x + w]
-                if near.any():
-                    mask = np.zeros((h + 2 * MARGIN, w + 2 * MARGIN), dtype=bool)
-                    mask[MARGIN:MARGIN + h, MARGIN:MARGIN + w] = near
-                    windows.append((x - MARGIN, y - MARGIN, w + 2 * MARGIN, h + 2 * MARGIN))
-                    masks.append(mask)
-                    measures.append(float(edges[y:y + h, x:x + w][near].sum()))
-                    counts.append(int(near.sum()))
+        starts_y, starts_x = np.arange(MARGIN, self.height - MARGIN, TILE), np.arange(MARGIN, self.width - MARGIN, TILE)
+        # which tiles hold a pixel near geometry, for all at once: a 1080p frame has 32k tiles, most of them empty
+        inner = self.near[MARGIN:self.height - MARGIN, MARGIN:self.width - MARGIN]
+        occupied = np.logical_or.reduceat(np.logical_or.reduceat(inner, starts_y - MARGIN, axis=0),
+                                          starts_x - MARGIN, axis=1)
+        for row, col in zip(*np.nonzero(occupied)):                      # row by row, as the tiles' order
+            y, x = int(starts_y[row]), int(starts_x[col])
+            w, h = min(TILE, self.width - MARGIN - x), min(TILE, self.height - MARGIN - y)
+            near = self.near[y:y + h, x:x + w]
+            mask = np.zeros((h + 2 * MARGIN, w + 2 * MARGIN), dtype=bool)
+            mask[MARGIN:MARGIN + h, MARGIN:MARGIN + w] = near
+            windows.append((x - MARGIN, y - MARGIN, w + 2 * MARGIN, h + 2 * MARGIN))
+            masks.append(mask)
+            measures.append(float(edges[y:y + h, x:x + w][near].sum()))
+            counts.append(int(near.sum()))
         measures, counts = np.asarray(measures), np.asarray(counts, dtype=np.float64)
         floor = counts / counts.sum()
         shares = floor if measures.sum() == 0 else (1.0 - FLOOR) * measures / measures.sum() + FLOOR * floor
@@ -135,20 +141,26 @@ class AccuracyProbe:
         """The SSIM of `image` (the whole frame, float or 8-bit) against the frame's ideal image."""
         from skimage.metrics import structural_similarity
 
-        image = as_unit_float(image)
+        # each region in [0, 1] floats as it is read, not the whole frame at once: at 1920x1080 that conversion
+        # was a good part of an estimate's time, and the tiles and the proxy's box read less than the frame
+        image = np.asarray(image)
+        if image.shape[:2] != (self.height, self.width):
+            raise UsageError(f"expected a {self.width}x{self.height} frame, got the shape {image.shape}")
         if min(self.width, self.height) < SSIM_WINDOW:
             return Estimate(compare(image, self.ideal[0]).ssim, 0.0)
         deficits = []
         for tile, ideal in zip(self.tiles, self.ideal):
             x0, y0, w, h = tile.window
-            _, similarity = structural_similarity(image[y0:y0 + h, x0:x0 + w], ideal, data_range=1.0,
+            _, similarity = structural_similarity(as_unit_float(image[y0:y0 + h, x0:x0 + w]), ideal, data_range=1.0,
                                                   channel_axis=-1, win_size=SSIM_WINDOW, full=True)
             deficits.append(float((1.0 - similarity[tile.near].mean(axis=-1)).sum()))
         far = (self.domain - int(self.near.sum())) * self._background_deficit(image)
         if self.exhaustive:
             return Estimate(1.0 - (sum(deficits) + far) / self.domain, 0.0)
         x0, y0, x1, y1 = self.box
-        against_proxy = 1.0 - self.proxy(image[y0:y1, x0:x1])
+        box = image[y0:y1, x0:x1]
+        # the map works in float32: a float32 frame goes in as it is, which its float64 copy would give again
+        against_proxy = 1.0 - self.proxy(box if box.dtype == np.float32 else as_unit_float(box))
         left = []   # each drawn tile's deficits against the ideal image less those against the proxy, / its share
         for tile, deficit in zip(self.tiles, deficits):
             tx, ty, w, h = tile.window
@@ -164,7 +176,8 @@ class AccuracyProbe:
 
         if self.far_pixel is None:
             return 0.0
-        shown = np.broadcast_to(image[self.far_pixel], (SSIM_WINDOW, SSIM_WINDOW, 3))
+        y, x = self.far_pixel
+        shown = np.broadcast_to(as_unit_float(image[y:y + 1, x:x + 1])[0, 0], (SSIM_WINDOW, SSIM_WINDOW, 3))
         exact = np.broadcast_to(self.background, (SSIM_WINDOW, SSIM_WINDOW, 3))
         return 1.0 - float(structural_similarity(shown, exact, data_range=1.0, channel_axis=-1,
                                                  win_size=SSIM_WINDOW))

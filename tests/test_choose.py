@@ -122,6 +122,8 @@ def test_a_frame_with_nothing_in_view_is_its_background(device):
     assert probe.exhaustive and probe.pixels == 0   # no ideal image drawn
     image = renderer.render(dtype=np.uint8)
     assert abs(probe.estimate(image).ssim - compare(image, render_ideal(scene)).ssim) < 1e-9
+    with pytest.raises(UsageError, match="expected a 64x48 frame, got the shape"):   # another size: no estimate
+        probe.estimate(image[:40])
 
 
 def test_the_probe_samples_tiles_of_a_large_frame_and_its_estimate_holds(device):
