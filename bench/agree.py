@@ -30,37 +30,54 @@ class Unusable(Exception):
 
 
 def read_run(path: Path) -> dict[tuple, dict]:
-    """A tradeoff.csv's rows by variant."""
+    """A tradeoff.csv's rows by variant, each with its label, x baseline and ms checked."""
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="", encoding="utf-8") as f:
             rows = list(csv.DictReader(f))
     except OSError as error:
         raise Unusable(f"{path}: {error.strerror}") from None
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise Unusable(f"{path}: not a CSV file ({error})") from None
     missing = [c for c in COLUMNS if rows and c not in rows[0]]
     if not rows or missing:
         raise Unusable(f"{path}: not a bench/tradeoff.py CSV ({'no rows' if not rows else 'no ' + ', '.join(missing)})")
+    runs = {}
+    for line, row in enumerate(rows, 2):                                # line 1 is the header
+        key = tuple(row[c] for c in VARIANT)
+        if key in runs:
+            raise Unusable(f"{path}, line {line}: the variant {_label(row, path, line)} of {row['scene']} again")
+        runs[key] = {**row, "label": _label(row, path, line), "x_baseline": _positive(row, "x_baseline", path, line),
+                     "ms": _positive(row, "ms", path, line)}
+    return runs
+
+
+def _positive(row: dict, column: str, path: Path, line: int) -> float:
     try:
-        return {tuple(r[c] for c in VARIANT): {**r, "x_baseline": float(r["x_baseline"]), "ms": float(r["ms"])}
-                for r in rows}
-    except ValueError as error:
-        raise Unusable(f"{path}: {error}") from None
+        value = float(row[column])
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not value > 0.0:
+        raise Unusable(f"{path}, line {line}: {column} must be a positive number, got {row[column]!r}")
+    return value
 
 
-def variant_label(row: dict) -> str:
+def _label(row: dict, path: Path, line: int) -> str:
+    if row["samples"] is None or not row["samples"].isdigit():
+        raise Unusable(f"{path}, line {line}: samples must be a whole number, got {row['samples']!r}")
     return label({**row, "renormalize": row["renormalize"] == "True", "samples": int(row["samples"])})
 
 
 def compare_runs(first: dict[tuple, dict], second: dict[tuple, dict]) -> tuple[list[tuple], list[tuple]]:
     """(scene, label, x in the first, x in the second, difference %) for every variant, and (scene, the baseline's
     ms in each) for every scene."""
-    if set(first) != set(second):
-        only = sorted(set(first) ^ set(second))[0]
-        name = variant_label(dict(zip(VARIANT, only)))
-        raise Unusable(f"the runs have different variants (one of them has {only[0]}: {name})")
+    for mine, other, which in ((first, second, "first"), (second, first, "second")):
+        if extra := sorted(set(mine) - set(other)):
+            raise Unusable(f"the runs have different variants: only the {which} has {extra[0][0]}: "
+                           f"{mine[extra[0]]['label']}")
     rows = []
     for key, a in first.items():
         x, y = a["x_baseline"], second[key]["x_baseline"]
-        rows.append((a["scene"], variant_label(a), x, y, 100.0 * abs(x - y) / min(x, y)))
+        rows.append((a["scene"], a["label"], x, y, 100.0 * abs(x - y) / min(x, y)))
     base = [key for key, a in first.items() if all(a[k] == str(v) for k, v in BASELINE.items())]
     return rows, [(key[0], first[key]["ms"], second[key]["ms"]) for key in base]
 

@@ -138,15 +138,15 @@ def bench_variants(fp64: bool) -> list[dict]:
 
 
 def time_scene(scene: Scene, device: Optional[str], rounds: Sequence[int],
-               earlier: Optional[np.ndarray] = None) -> tuple[np.ndarray, str]:
-    """Rounds of every variant (bench_variants) of one scene, where they run (here, or a Dask worker): (each variant's
-    frame ms in each of `rounds`, NaN in a round it did not draw; the device's label). A round gives every variant a
-    turn (settled_turn_ms: a frame to settle, then the median of TURN_FRAMES), so that slow spells of a shared machine
-    fall on all of them alike, in an order shuffled from round to round (the round's number its seed): a turn still
-    depends a little on the one before it, which a fixed cycle would make a bias of the same variants in every round.
-    Given `earlier` (the times of the rounds before), the rounds are extra ones: turns for the baseline and the variants
-    whose paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the largest part
-    of them), until none is left."""
+               earlier: Optional[np.ndarray] = None) -> tuple[list[dict], np.ndarray, str]:
+    """Rounds of every variant (bench_variants) of one scene, where they run (here, or a Dask worker): (the variants;
+    each one's frame ms in each of `rounds`, NaN in a round it did not draw; the device's label). A round gives every
+    variant a turn (settled_turn_ms: a frame to settle, then the median of TURN_FRAMES), so that slow spells of a shared
+    machine fall on all of them alike, in an order shuffled from round to round (the round's number its seed): a turn
+    still depends a little on the one before it, which a fixed cycle would make a bias of the same variants in every
+    round. Given `earlier` (the times of the rounds before), the rounds are extra ones: turns for the baseline and the
+    variants whose paired ratio's interval is still wider than +-HALF_WIDTH (the cheapest frames, whose noise is the
+    largest part of them), until none is left."""
     renderer = clshade.Renderer(scene, device=device)
     chosen = bench_variants(renderer.device.info.has_fp64)
     warm_up(lambda: renderer.render(dtype=np.uint8))
@@ -155,16 +155,16 @@ def time_scene(scene: Scene, device: Optional[str], rounds: Sequence[int],
     base = chosen.index(BASELINE)
     times = np.full((len(chosen), len(rounds)), np.nan)
     drawing = list(range(len(chosen)))
-    for done, seed in enumerate(rounds):
+    for column, seed in enumerate(rounds):
         if earlier is not None:
-            so_far = np.concatenate([earlier, times[:, :done]], axis=1)
+            so_far = np.concatenate([earlier, times[:, :column]], axis=1)
             drawing = [k for k in drawing if k == base or _wide(so_far[k], so_far[base])]
             if drawing == [base]:
-                times = times[:, :done]
+                times = times[:, :column]
                 break
         for k in np.random.default_rng(seed).permutation(drawing):
-            times[k, done] = settled_turn_ms(lambda: renderer.render(dtype=np.uint8, **chosen[k]))
-    return times, renderer.device.info.label
+            times[k, column] = settled_turn_ms(lambda: renderer.render(dtype=np.uint8, **chosen[k]))
+    return chosen, times, renderer.device.info.label
 
 
 def draw_variants(scene: Scene, device: Optional[str]) -> tuple[list[dict], list[np.ndarray]]:
@@ -175,33 +175,42 @@ def draw_variants(scene: Scene, device: Optional[str]) -> tuple[list[dict], list
 
 
 def time_scenes(cases: Sequence[Case], rounds: int, device: Optional[str], client=None,
-                progress: Callable[[str], None] = print) -> list[tuple[np.ndarray, str]]:
-    """Each case's times (variants x rounds) and device label, as time_scene gives them. The `rounds` rounds of each
-    scene come in PASSES passes over the scenes, so that a slow spell of the machine (minutes long) falls on some
-    of every scene's rounds rather than on all of one scene's, where it would move that scene's ratios (a slow
-    spell does not slow every variant alike); then each scene's extra rounds. With client (a dask.distributed
-    Client), each scene's pass is a task, timed on its worker, the same worker for a scene's passes where it can."""
+                progress: Callable[[str], None] = print) -> list[tuple[list[dict], np.ndarray, str]]:
+    """Each case's variants, times (variants x rounds) and device label, as time_scene gives them. The `rounds`
+    rounds of each scene come in PASSES passes over the scenes, so that a slow spell of the machine (minutes long)
+    falls on some of every scene's rounds rather than on all of one scene's, where it would move that scene's
+    ratios (a slow spell does not slow every variant alike); then each scene's extra rounds. With client (a
+    dask.distributed Client), each scene's pass is a task, one at a time (scenes timed side by side would share
+    the cores), on whichever worker Dask gives it: each round's ratios are one worker's."""
     passes = np.array_split(np.arange(rounds), min(PASSES, rounds))
-    times: list[list[np.ndarray]] = [[] for _ in cases]                 # each case's passes, then its extra rounds
+    chosen: list[Optional[list[dict]]] = [None] * len(cases)
+    times: list[list[np.ndarray]] = [[] for _ in cases]                 # each case's passes, in order
+    device_labels = [""] * len(cases)
+
+    def take(k: int, result: tuple[list[dict], np.ndarray, str]) -> None:
+        variants, drawn, device_labels[k] = result
+        if chosen[k] is not None and variants != chosen[k]:
+            raise RuntimeError(f"{cases[k].name}: its passes ran on devices with different variants (float64 on "
+                               f"one, not on another): time it on workers with the same device")
+        chosen[k] = variants
+        times[k].append(drawn)
+
     for number, seeds in enumerate(passes, 1):
-        done = _on(client, time_scene, [(c.scene, device, seeds.tolist()) for c in cases])
-        for mine, (drawn, _) in zip(times, done):
-            mine.append(drawn)
+        for k, case in enumerate(cases):
+            take(k, _on(client, time_scene, case.scene, device, seeds.tolist()))
         progress(f"pass {number} of {len(passes)}: {len(seeds)} rounds of each of {len(cases)} scenes")
     extra = list(range(rounds, rounds + MAX_EXTRA_ROUNDS))
-    earlier = [np.concatenate(mine, axis=1) for mine in times]
-    done = _on(client, time_scene, [(c.scene, device, extra, t) for c, t in zip(cases, earlier)])
-    return [(np.concatenate([t, drawn], axis=1), label_) for t, (drawn, label_) in zip(earlier, done)]
+    for k, case in enumerate(cases):
+        take(k, _on(client, time_scene, case.scene, device, extra, np.concatenate(times[k], axis=1)))
+    return [(variants, np.concatenate(mine, axis=1), device_label)
+            for variants, mine, device_label in zip(chosen, times, device_labels)]
 
 
-def _on(client, function: Callable, calls: list[tuple]) -> list:
-    """function(*call) for each call: here, or as tasks of client (a dask.distributed Client) at once, the k-th call
-    on the k-th worker where it can (a scene's rounds then stay on one machine, as each round's ratios do)."""
+def _on(client, function: Callable, *args):
+    """function(*args) here, or as a task of client (a dask.distributed Client), waited for."""
     if client is None:
-        return [function(*call) for call in calls]
-    workers = sorted(client.scheduler_info()["workers"])
-    return client.gather([client.submit(function, *call, pure=False, workers=[workers[k % len(workers)]],
-                                        allow_other_workers=True) for k, call in enumerate(calls)])
+        return function(*args)
+    return client.submit(function, *args, pure=False).result()
 
 
 def _wide(times: np.ndarray, base: np.ndarray) -> bool:
@@ -439,7 +448,7 @@ def plot_silhouette(case: Case, images: dict, path: Path) -> None:
 def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path | str,
         device: Optional[str] = None, client=None) -> list[dict]:
     """Measures every variant of each scene (DEFAULT_SCENES names or TOML paths) and writes out_dir's files, each
-    scene's rounds a task of `client` (a dask.distributed Client) where given. Returns the CSV's rows as dicts
+    scene's pass of rounds a task of `client` (a dask.distributed Client) where given. Returns the CSV's rows as dicts
     (ssim_exact None where no exact image applies)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -447,10 +456,13 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
     cases = [load_case(name) for name in scenes]
     cases = [replace(case, scene=case.scene.with_options(size=size)) for case in cases]
     timed = time_scenes(cases, rounds, device, client,
-                        lambda done: print(f"{done}, {time.perf_counter() - start:.0f} s so far", flush=True))
+                        lambda news: print(f"{news}, {time.perf_counter() - start:.0f} s so far", flush=True))
     rows = []
-    for case, (times, device_label) in zip(cases, timed):
-        chosen, images_of = _on(client, draw_variants, [(case.scene, device)])[0]   # a scene at a time: 1 GB at 1080p
+    for case, (chosen, times, device_label) in zip(cases, timed):
+        drawn, images_of = _on(client, draw_variants, case.scene, device)   # a scene at a time: 1 GB at 1080p
+        if drawn != chosen:
+            raise RuntimeError(f"{case.name}: its images were drawn on a device with other variants than its "
+                               f"timings (float64): use workers with the same device")
         case_rows, images = accuracy_rows(case, chosen, times, images_of)
         rows += case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")
@@ -459,8 +471,8 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
               f"giving every variant a turn in a shuffled order, an untimed frame and then the median of "
               f"{TURN_FRAMES} frames (8-bit readback included, kernels built first), in {min(PASSES, rounds)} passes "
               f"over the scenes (a Renderer each), then up to {MAX_EXTRA_ROUNDS} more of the baseline and the "
-              f"variants whose interval "
-              f"is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a variant's median; x baseline: "
+              f"variants whose interval is wider than +-{HALF_WIDTH:.0%} (rounds: a variant's count); ms: a "
+              f"variant's median; x baseline: "
               f"the median of its per-round ratios to the baseline's frame, with a 95 % bootstrap interval. SSIM, "
               f"PSNR, max abs: the float32 image against the ideal image (the float64 reference integrated over "
               f"each pixel, {IDEAL_GRID} x {IDEAL_GRID} samples, Phong shading, renormalized, the scene's model); "
@@ -481,9 +493,11 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
                         "measured in turn and written to OUT/WxH")
     parser.add_argument("--rounds", type=int, default=15, help="frames per variant, one a round (default 15)")
     parser.add_argument("--device", help="an index or part of a name, as `clshade info` lists them")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler: each scene's rounds are a task, "
-                        "timed on its worker (docs/distributed.md)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler: each scene's pass of rounds is a "
+                        "task, timed on its worker (docs/distributed.md)")
     args = parser.parse_args(argv)
+    if args.rounds < 1:
+        parser.error(f"--rounds: must be at least 1, got {args.rounds}")
     try:
         sizes = [parse_size(size) for size in args.size or ["384x384"]]
     except clshade.SceneError as error:

@@ -6,6 +6,7 @@ import importlib
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 
 BENCH = Path(__file__).resolve().parent.parent / "bench"
@@ -93,7 +94,7 @@ def test_the_rounds_come_in_passes_over_the_scenes_then_the_extra_rounds(monkeyp
 
     def time_scene(scene, device, rounds, earlier=None):
         calls.append((scene, list(rounds), None if earlier is None else earlier.shape[1]))
-        return np.full((2, len(rounds) if earlier is None else 1), float(len(calls))), "fake"
+        return ["v", "w"], np.full((2, len(rounds) if earlier is None else 1), float(len(calls))), "fake"
 
     monkeypatch.setattr(tradeoff, "time_scene", time_scene)
     monkeypatch.setattr(tradeoff, "PASSES", 3)
@@ -104,7 +105,14 @@ def test_the_rounds_come_in_passes_over_the_scenes_then_the_extra_rounds(monkeyp
                      ("scene a", list(range(7, 7 + tradeoff.MAX_EXTRA_ROUNDS)), 7),
                      ("scene b", list(range(7, 7 + tradeoff.MAX_EXTRA_ROUNDS)), 7)]
     # each scene's times are its own passes', in order, then its extra rounds'
-    assert timed[0][0][0].tolist() == [1, 1, 1, 3, 3, 5, 5, 7] and timed[1][0][0].tolist() == [2, 2, 2, 4, 4, 6, 6, 8]
+    assert timed[0][1][0].tolist() == [1, 1, 1, 3, 3, 5, 5, 7] and timed[1][1][0].tolist() == [2, 2, 2, 4, 4, 6, 6, 8]
+    assert timed[0][0] == ["v", "w"] and timed[0][2] == "fake"
+    # a pass on a device with other variants (float64 or not) is refused, not joined row by row
+    other = iter([["v", "w"], ["v"]])
+    monkeypatch.setattr(tradeoff, "time_scene", lambda scene, device, rounds, earlier=None:
+                        (next(other), np.zeros((2, len(rounds))), "fake"))
+    with pytest.raises(RuntimeError, match="a: its passes ran on devices with different variants"):
+        tradeoff.time_scenes(cases[:1], 2, None, progress=lambda done: None)
 
 
 def test_agree_counts_the_rows_within_the_limit_and_names_each_scenes_baselines(tmp_path, monkeypatch, capsys):
@@ -127,7 +135,14 @@ def test_agree_counts_the_rows_within_the_limit_and_names_each_scenes_baselines(
     # files that cannot be compared: named, exit status 2, no traceback
     tradeoff.write_csv([{**base, "ms": 10.0, "x_baseline": 1.0}], tmp_path / "c.csv")
     (tmp_path / "d.csv").write_text("scene,ms\ns,1\n")
-    for other, why in (("c.csv", "different variants (one of them has s: flat/f32/precise/spec)"),
-                       ("d.csv", "d.csv: not a bench/tradeoff.py CSV (no method"), ("e.csv", "No such file")):
+    lines = (tmp_path / "a.csv").read_text().splitlines()
+    (tmp_path / "f.csv").write_text("\n".join(lines[:2] + [lines[2][:40]]) + "\n")        # a row cut short
+    (tmp_path / "g.csv").write_text((tmp_path / "a.csv").read_text().replace(",0.400,", ",0,"))
+    (tmp_path / "h.csv").write_bytes(b"\xff\xfe" + (tmp_path / "a.csv").read_bytes())
+    for other, why in (("c.csv", "different variants: only the first has s: flat/f32/precise/spec"),
+                       ("d.csv", "d.csv: not a bench/tradeoff.py CSV (no method"), ("e.csv", "No such file"),
+                       ("f.csv", "f.csv, line 3: samples must be a whole number, got None"),
+                       ("g.csv", "g.csv, line 3: x_baseline must be a positive number, got '0'"),
+                       ("h.csv", "h.csv: not a CSV file")):
         assert agree.main([str(tmp_path / "a.csv"), str(tmp_path / other)]) == 2
         assert why in capsys.readouterr().err
