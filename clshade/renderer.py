@@ -283,18 +283,21 @@ class Renderer:
             event = enqueue(queue)
             if stage and self.device.profile:
                 self._timeline.append((stage, event))
+        # the counts first: on PoCL a copy into host memory returns only once the frame has run, so a copy enqueued
+        # after it would wait for the frame, where it could have been enqueued while the frame ran
+        counts = np.empty((), dtype=layout.frame_counts_dtype)
+        done = cl.enqueue_copy(queue, counts, self.buffers.named["counts"], is_blocking=False)
         images = {}
         if writes == COVERAGE_COUNT or "color" in writes:
             name = writes[0]
             if color is None:
                 color = np.empty(self._output_shape(name), dtype=_image_dtype(variant, writes))
-            images[name] = self._read_image(plan, color)
+            images[name], done = self._read_image(plan, color)
         planes = None
         if plane_count(writes):
             planes = np.empty(plane_count(writes) * self.width * self.height, dtype=np.int32)
-            self._readback(cl.enqueue_copy(queue, planes, plan.planes, is_blocking=False))
-        counts = np.empty((), dtype=layout.frame_counts_dtype)
-        done = cl.enqueue_copy(queue, counts, self.buffers.named["counts"], is_blocking=False)
+            done = cl.enqueue_copy(queue, planes, plan.planes, is_blocking=False)
+            self._readback(done)
         return _Job(writes, images, planes, counts, done, plan.frame, list(keep))
 
     def _finish(self, job: "_Job") -> Optional[dict[str, np.ndarray]]:
@@ -309,8 +312,8 @@ class Renderer:
             arrays.update(unpack_planes(job.planes, job.writes, (self.height, self.width)))
         return {name: arrays[name] for name in job.writes}
 
-    def _read_image(self, plan: Plan, result: np.ndarray) -> np.ndarray:
-        """Enqueues the copy of the plan's image into `result`, without its rows' padding."""
+    def _read_image(self, plan: Plan, result: np.ndarray) -> tuple[np.ndarray, cl.Event]:
+        """Enqueues the copy of the plan's image into `result`, without its rows' padding: result and the copy."""
         queue = self.device.queue
         if plan.row_pitch == self.width:
             copy = cl.enqueue_copy(queue, result, plan.image, is_blocking=False)
@@ -321,7 +324,7 @@ class Renderer:
                                    buffer_pitches=(row_bytes // self.width * plan.row_pitch,),
                                    host_pitches=(row_bytes,), is_blocking=False)
         self._readback(copy)
-        return result
+        return result, copy
 
     def _readback(self, copy: cl.Event) -> None:
         if self.device.profile:
@@ -334,7 +337,7 @@ class _Job(NamedTuple):
     images: dict[str, np.ndarray]    # the colour (or coverage) image, as read back
     planes: Optional[np.ndarray]     # the other outputs' int32 planes, as read back
     counts: np.ndarray               # its frame_counts_t
-    done: cl.Event                   # the counts' copy, its last command
+    done: cl.Event                   # its last copy: the queue runs in order, so all of it has run then
     frame: np.ndarray                # its frame_params_t, with the capacities it was drawn with
     keep: list[np.ndarray]           # host arrays written to the device without blocking
 
