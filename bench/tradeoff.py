@@ -149,16 +149,22 @@ def time_scene(scene: Scene, device: Optional[str], rounds: Sequence[int],
     largest part of them), until none is left."""
     renderer = clshade.Renderer(scene, device=device)
     chosen = bench_variants(renderer.device.info.has_fp64)
-    warm_up(lambda: renderer.render(dtype=np.uint8))
-    for v in chosen:                                    # each variant's kernels built before any round
-        renderer.render(dtype=np.uint8, **v)
     base = chosen.index(BASELINE)
     times = np.full((len(chosen), len(rounds)), np.nan)
     drawing = list(range(len(chosen)))
+
+    def still_wide(so_far: np.ndarray) -> list[int]:
+        return [k for k in drawing if k == base or _wide(so_far[k], so_far[base])]
+
+    if earlier is not None:      # only what the extra rounds will draw is built
+        drawing = still_wide(earlier)
+    warm_up(lambda: renderer.render(dtype=np.uint8))
+    for k in drawing:                                   # each variant's kernels built before any round
+        renderer.render(dtype=np.uint8, **chosen[k])
     for column, seed in enumerate(rounds):
         if earlier is not None:
-            so_far = np.concatenate([earlier, times[:, :column]], axis=1)
-            drawing = [k for k in drawing if k == base or _wide(so_far[k], so_far[base])]
+            if column:
+                drawing = still_wide(np.concatenate([earlier, times[:, :column]], axis=1))
             if drawing == [base]:
                 times = times[:, :column]
                 break
