@@ -20,6 +20,7 @@ from clshade.device_choice import choose_device
 from clshade.errors import DeviceError, UsageError
 from clshade.outputs import PLANES, Frame, plane_count, unpack_planes, validate_outputs
 from clshade.packing import pack_lights, pack_materials, pack_meshes, pack_xforms
+from clshade.readback import draws_in_place, host_empty, in_place_buffer, read_copy, read_in_place
 from clshade.scene import Camera, Light, Scene
 from clshade.scenefile import load_scene, validate_built_scene, validate_camera, validate_crop, validate_lights
 from clshade.stages import Plan, make_plan
@@ -152,7 +153,8 @@ class Renderer:
         cameras = list(cameras)
         writes = COLOR if outputs is None else validate_outputs(outputs)
         variant = self.variant(**{"dtype": np.float32, **options})
-        stacked = {name: np.empty((len(cameras), *self._output_shape(name)), dtype=_output_dtype(variant, name))
+        # page-aligned, so that a device sharing the host's memory draws each view where it is returned
+        stacked = {name: host_empty((len(cameras), *self._output_shape(name)), _output_dtype(variant, name))
                    for name in writes}
         for index, arrays in enumerate(self._views(cameras, writes, options, stacked)):
             for name, array in arrays.items():
@@ -275,30 +277,45 @@ class Renderer:
     def _enqueue_frame(self, variant: Variant, writes: tuple[str, ...], keep: Sequence[np.ndarray] = (),
                        color: Optional[np.ndarray] = None) -> "_Job":
         """Enqueues a frame's stages and the readback of its images and counts, none blocking: the host wakes
-        once, when the in-order queue has run everything. color: where to read a colour image into."""
+        once, when the in-order queue has run everything. color: where to read a colour image into. On a device
+        that shares the host's memory the image and planes are drawn where they are returned (clshade.readback)."""
         plan = self._plan(variant, writes)
         queue = self.device.queue
         self._timeline = []
-        for stage, enqueue in plan.steps:
-            event = enqueue(queue)
-            if stage and self.device.profile:
-                self._timeline.append((stage, event))
+        image = None
+        if writes == COVERAGE_COUNT or "color" in writes:
+            image = color if color is not None else host_empty(self._output_shape(writes[0]),
+                                                               _image_dtype(variant, writes))
+        planes = host_empty((plane_count(writes) * self.width * self.height,), np.int32) if plane_count(writes) \
+            else None
+        # an image in place only where its rows are not padded: the shading writes whole runs of pixels
+        in_place = {name: in_place_buffer(self.device.context, array)
+                    for name, array in (("image", image if plan.row_pitch == self.width else None), ("planes", planes))
+                    if array is not None and draws_in_place(self.device.info, array)}
+        if in_place:
+            plan.draw_into(in_place.get("image", plan.image), in_place.get("planes", plan.planes))
+        try:
+            for stage, enqueue in plan.steps:
+                event = enqueue(queue)
+                if stage and self.device.profile:
+                    self._timeline.append((stage, event))
+        finally:
+            if in_place:
+                plan.draw_into_own()   # the in-place buffers are released with the job
         # the counts first: on PoCL a copy into host memory returns only once the frame has run, so a copy enqueued
         # after it would wait for the frame, where it could have been enqueued while the frame ran
         counts = np.empty((), dtype=layout.frame_counts_dtype)
         done = cl.enqueue_copy(queue, counts, self.buffers.named["counts"], is_blocking=False)
-        images = {}
-        if writes == COVERAGE_COUNT or "color" in writes:
-            name = writes[0]
-            if color is None:
-                color = np.empty(self._output_shape(name), dtype=_image_dtype(variant, writes))
-            images[name], done = self._read_image(plan, color)
-        planes = None
-        if plane_count(writes):
-            planes = np.empty(plane_count(writes) * self.width * self.height, dtype=np.int32)
-            done = cl.enqueue_copy(queue, planes, plan.planes, is_blocking=False)
-            self._readback(done)
-        return _Job(writes, images, planes, counts, done, plan.frame, list(keep))
+        for name, array, own, row_pitch in (("image", image, plan.image, plan.row_pitch),
+                                            ("planes", planes, plan.planes, None)):
+            if array is None:
+                continue
+            done = (read_in_place(queue, in_place[name], array.nbytes) if name in in_place
+                    else read_copy(queue, array, own, row_pitch))
+            if self.device.profile:
+                self._timeline.append(("readback", done))
+        images = {} if image is None else {writes[0]: image}
+        return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place.values()])
 
     def _finish(self, job: "_Job") -> Optional[dict[str, np.ndarray]]:
         """A job's arrays once the device has run it, in OUTPUTS' order; None where it outgrew a buffer (a count
@@ -312,24 +329,6 @@ class Renderer:
             arrays.update(unpack_planes(job.planes, job.writes, (self.height, self.width)))
         return {name: arrays[name] for name in job.writes}
 
-    def _read_image(self, plan: Plan, result: np.ndarray) -> tuple[np.ndarray, cl.Event]:
-        """Enqueues the copy of the plan's image into `result`, without its rows' padding: result and the copy."""
-        queue = self.device.queue
-        if plan.row_pitch == self.width:
-            copy = cl.enqueue_copy(queue, result, plan.image, is_blocking=False)
-        else:
-            row_bytes = result.nbytes // self.height
-            copy = cl.enqueue_copy(queue, result, plan.image, buffer_origin=(0, 0), host_origin=(0, 0),
-                                   region=(row_bytes, self.height),
-                                   buffer_pitches=(row_bytes // self.width * plan.row_pitch,),
-                                   host_pitches=(row_bytes,), is_blocking=False)
-        self._readback(copy)
-        return result, copy
-
-    def _readback(self, copy: cl.Event) -> None:
-        if self.device.profile:
-            self._timeline.append(("readback", copy))
-
 
 class _Job(NamedTuple):
     """A frame enqueued: where its results land once the queue has run it."""
@@ -339,7 +338,7 @@ class _Job(NamedTuple):
     counts: np.ndarray               # its frame_counts_t
     done: cl.Event                   # its last copy: the queue runs in order, so all of it has run then
     frame: np.ndarray                # its frame_params_t, with the capacities it was drawn with
-    keep: list[np.ndarray]           # host arrays written to the device without blocking
+    keep: list                       # host arrays written to the device without blocking, buffers drawn in place
 
 
 COLOR = ("color",)

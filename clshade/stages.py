@@ -78,6 +78,7 @@ class Plan:
     generation: int            # the buffers' generation it was made with
     kernels: list[cl.Kernel]   # each takes the frame_params_t first
     frame: np.ndarray          # the frame_params_t they have
+    output_arguments: list[tuple[cl.Kernel, int, str]]   # (kernel, index, "image" or "planes")
     view: int = 0              # the Renderer's count of camera moves when `frame` was set
 
     def set_frame(self, frame: np.ndarray, view: int) -> None:
@@ -85,6 +86,16 @@ class Plan:
         for kernel in self.kernels:
             kernel.set_arg(0, frame)
         self.frame, self.view = frame, view
+
+    def draw_into(self, image: cl.Buffer, planes: cl.Buffer) -> None:
+        """The buffers the next enqueued frame writes its image and planes into (an enqueued kernel keeps the
+        arguments it was enqueued with)."""
+        for kernel, index, name in self.output_arguments:
+            kernel.set_arg(index, image if name == "image" else planes)
+
+    def draw_into_own(self) -> None:
+        """draw_into() the plan's own buffers, so that no kernel keeps a buffer that may be released."""
+        self.draw_into(self.image, self.planes)
 
 
 def _bound_kernel(device: ComputeDevice, stage: Stage, options: list[str], values: Mapping[str, object]) -> cl.Kernel:
@@ -114,10 +125,13 @@ def make_plan(device: ComputeDevice, variant: Variant, writes: tuple[str, ...], 
     values = {**buffers, "frame": frame, "image": image, "planes": planes}
     steps: list[Step] = []
     kernels = []
+    output_arguments = []
     for stage in stages_of(variant, writes):
         if stage is SETUP:
             steps += [(None, _fill(buffers[name])) for name in ZEROED_BEFORE_SETUP]
         kernel = _bound_kernel(device, stage, stage.options(variant, writes), values)
         kernels.append(kernel)
+        output_arguments += [(kernel, index, name) for index, name in
+                             enumerate(kernel_arguments(stage.source, stage.kernel)) if name in ("image", "planes")]
         steps.append((stage.timing, _launch(kernel, stage.work_items(frame, variant), stage.group)))
-    return Plan(steps, image, planes, int(frame["row_pitch"]), generation, kernels, frame)
+    return Plan(steps, image, planes, int(frame["row_pitch"]), generation, kernels, frame, output_arguments)
