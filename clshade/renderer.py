@@ -23,7 +23,7 @@ from clshade.packing import pack_lights, pack_materials, pack_meshes, pack_xform
 from clshade.readback import draws_in_place, host_empty, in_place_buffer, read_copy, read_in_place
 from clshade.scene import Camera, Light, Scene
 from clshade.scenefile import load_scene, validate_built_scene, validate_camera, validate_crop, validate_lights
-from clshade.stages import Plan, make_plan
+from clshade.stages import Plan, Step, make_plan
 from clshade.transforms import view_axis
 from clshade.variant import COVERAGE_COUNT, Variant
 
@@ -282,6 +282,9 @@ class Renderer:
         plan = self._plan(variant, writes)
         queue = self.device.queue
         self._timeline = []
+        *earlier, last = plan.steps   # only the last, the raster stage's, writes the image and planes (clshade.stages)
+        self._enqueue_steps(earlier)
+        # the host's arrays are made while the device runs the earlier stages
         image = None
         if writes == COVERAGE_COUNT or "color" in writes:
             image = color if color is not None else host_empty(self._output_shape(writes[0]),
@@ -295,10 +298,7 @@ class Renderer:
         if in_place:
             plan.draw_into(in_place.get("image", plan.image), in_place.get("planes", plan.planes))
         try:
-            for stage, enqueue in plan.steps:
-                event = enqueue(queue)
-                if stage and self.device.profile:
-                    self._timeline.append((stage, event))
+            self._enqueue_steps([last])
         finally:
             if in_place:
                 plan.draw_into_own()   # the in-place buffers are released with the job
@@ -316,6 +316,12 @@ class Renderer:
                 self._timeline.append(("readback", done))
         images = {} if image is None else {writes[0]: image}
         return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place.values()])
+
+    def _enqueue_steps(self, steps: Sequence[Step]) -> None:
+        for stage, enqueue in steps:
+            event = enqueue(self.device.queue)
+            if stage and self.device.profile:
+                self._timeline.append((stage, event))
 
     def _finish(self, job: "_Job") -> Optional[dict[str, np.ndarray]]:
         """A job's arrays once the device has run it, in OUTPUTS' order; None where it outgrew a buffer (a count

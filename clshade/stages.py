@@ -134,4 +134,6 @@ def make_plan(device: ComputeDevice, variant: Variant, writes: tuple[str, ...], 
         output_arguments += [(kernel, index, name) for index, name in
                              enumerate(kernel_arguments(stage.source, stage.kernel)) if name in ("image", "planes")]
         steps.append((stage.timing, _launch(kernel, stage.work_items(frame, variant), stage.group)))
+    # the Renderer makes the host's arrays while the stages before the last run
+    assert all(kernel is kernels[-1] for kernel, _, _ in output_arguments), "only the last stage writes outputs"
     return Plan(steps, image, planes, int(frame["row_pitch"]), generation, kernels, frame, output_arguments)
