@@ -2,9 +2,8 @@
 
 Every cache is under one folder, `$XDG_CACHE_HOME/clshade`, else `~/.cache/clshade`: the device probes
 (clshade.probe), program binaries (clshade.binaries, which CLSHADE_CACHE_DIR may move), --min-ssim's choices
-(clshade.choose) and the ideal images bench/tradeoff.py keeps. A cache is only ever a shortcut: one that cannot be read is
-measured again, one that cannot be
-written is not kept.
+(clshade.choose) and the ideal images bench/tradeoff.py keeps. A cache is only ever a shortcut: one that cannot
+be read is measured again, one that cannot be written is not kept.
 """
 from __future__ import annotations
 

@@ -32,8 +32,9 @@ class Renderer:
 
     `Renderer(scene)` uploads the meshes once; `update(camera=..., lights=...)` changes the view or the lights
     without touching them; `render()` draws a frame (`outputs=`: its per-pixel outputs, docs/outputs.md), and
-    `render_many(cameras)` / `iter_views(cameras)` the frames of many views. crop=(x0, y0, width, height) draws only that rectangle of
-    the image (pixel for pixel the full frame's), e.g. for a quick probe at full resolution. device: a
+    `render_many(cameras)` / `iter_views(cameras)` the frames of many views. crop=(x0, y0, width, height) draws
+    only that rectangle of the image (pixel for pixel the full frame's), e.g. for a quick probe at full
+    resolution. device: a
     name or DeviceInfo (see clshade.device), or a ComputeDevice to share with other renderers.
     """
 
