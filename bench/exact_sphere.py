@@ -40,8 +40,9 @@ def pixel_rays(scene: Scene, position: tuple[float, float] = (0.5, 0.5)) -> np.n
 def exact_sphere(scene: Scene, centre: Sequence[float], radius: float, *, material: Optional[Material] = None,
                  model: Optional[str] = None, grid: int = 1) -> np.ndarray:
     """(H, W, 3) float64 in [0, 1]: the sphere (world `centre`, `radius`) ray cast at every pixel centre (grid 1:
-    grid_positions(1) is the centre), or with grid > 1 the mean over a grid x grid regular grid of points of each pixel (clshade.reference.grid_positions):
-    the exact image integrated over the pixels' area, as the ideal image is.
+    grid_positions(1) is the centre), or with grid > 1 the mean over a grid x grid regular grid of points of each
+    pixel (clshade.reference.grid_positions): the exact image integrated over the pixels' area, as the ideal image
+    is.
 
     The nearest hit between the near and far planes is lit with `clshade.reference.lighting` (eye-relative
     positions and lights, the exact normal (p - c) / r, v toward the eye), clamped to [0, 1]; other pixels

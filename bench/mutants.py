@@ -166,8 +166,8 @@ FAULTS = [
 # The fast subset, quickest and most telling first (-x stops a killed fault at its first failure): hand-computed
 # pixels, the raster rules, the guards written for this run, many meshes under every kind of matrix, coverage
 # against the reference rasterizer, every method, model and light rig against the reference, then the camera
-# forms, the per-pixel outputs and the anti-aliased samples against it. About three minutes unmutated on one device of a 2-core machine
-# (kernels cached); test_extremes (650 runs per device) is left out: no fault needs it.
+# forms, the per-pixel outputs and the anti-aliased samples against it. About three minutes unmutated on one
+# device of a 2-core machine (kernels cached); test_extremes (650 runs per device) is left out: no fault needs it.
 SUBSET = ["tests/test_equations.py", "tests/test_raster.py", "tests/test_fault_guards.py",
           "tests/test_many_meshes.py", "tests/test_watertight.py", "tests/test_against_reference.py",
           "tests/test_cameras.py", "tests/test_outputs.py", "tests/test_samples.py"]

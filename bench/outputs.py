@@ -77,7 +77,8 @@ def main() -> int:
         if not lines:
             lines += [f"machine: {machine_description(renderer.device.info.label)}",
                       f"method {args.method}, {args.pairs} rounds, medians; ratio: to the colour frame of the same "
-                      f"round", "", "| scene | size | outputs | ms | ratio to colour |", "| --- | --- | --- | ---: | ---: |"]
+                      f"round", "", "| scene | size | outputs | ms | ratio to colour |",
+                      "| --- | --- | --- | ---: | ---: |"]
         triangles = sum(len(mesh.faces) for mesh in scene.meshes)
         for what, ms, ratio in measure(renderer, args.method, args.pairs):
             lines.append(f"| {name} ({triangles // 1000}k triangles) | {size} | {what} | {ms:.2f} | {ratio:.2f} |")

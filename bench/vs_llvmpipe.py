@@ -140,15 +140,16 @@ def table(results: list[dict]) -> list[str]:
                          f"| {row['ssim']:.4f} |" + "".join(f" {row['stages'].get(stage, 0.0):.2f} |"
                                                           for stage in stage_names))
     lines += ["", "each method's time over Phong's (clshade, then llvmpipe):", "",
-              "| scene | size | flat | Gouraud | llvmpipe flat | llvmpipe Gouraud |", "| --- | --- | ---: | ---: | ---: | ---: |"]
+              "| scene | size | flat | Gouraud | llvmpipe flat | llvmpipe Gouraud |",
+              "| --- | --- | ---: | ---: | ---: | ---: |"]
     for result in results:
         by = {row["method"]: row for row in result["rows"]}
         if not {"flat", "gouraud", "phong"} <= set(by):
             continue
         ours = [by[m]["clshade_ms"] / by["phong"]["clshade_ms"] for m in ("flat", "gouraud")]
         theirs = [by[m]["llvmpipe_ms"] / by["phong"]["llvmpipe_ms"] for m in ("flat", "gouraud")]
-        lines.append(f"| {Path(result['scene']).stem} | {result['size']} | " + " | ".join(f"{v:.2f}" for v in ours + theirs)
-                     + " |")
+        lines.append(f"| {Path(result['scene']).stem} | {result['size']} | "
+                     + " | ".join(f"{v:.2f}" for v in ours + theirs) + " |")
     return lines
 
 
@@ -180,8 +181,8 @@ def main() -> int:
         for result in results:
             by_device.setdefault(result["device"], []).append(result)
             print(f"{Path(result['scene']).stem}, {result['size']}, {result['device']}: " +
-                  ", ".join(f"{row['method']} {row['clshade_ms']:.1f} / {row['llvmpipe_ms']:.1f} ms = {row['ratio']:.2f}"
-                            for row in result["rows"]), flush=True)
+                  ", ".join(f"{row['method']} {row['clshade_ms']:.1f} / {row['llvmpipe_ms']:.1f} ms = "
+                            f"{row['ratio']:.2f}" for row in result["rows"]), flush=True)
     first = next(iter(by_device.values()))[0]
     lines = [f"machine: {first['machine'].split('; OpenCL device')[0]}", f"peer: {first['peer']}",
              f"times: medians of {args.rounds} rounds x {args.frames} frames, the renderers taking turns; per round: "

@@ -71,5 +71,6 @@ def test_vs_llvmpipe_table_has_a_row_per_cell_and_the_methods_costs(bench):
     result = {"scene": "/x/ogre-800x600.toml", "triangles": 124008, "size": "800x600", "rows": rows}
     lines = vs_llvmpipe.table([result])
     assert lines[0].endswith("| setup | raster+shade |")
-    assert "| ogre-800x600 | 124008 | 800x600 | gouraud | 4.0 | 10.0 | 0.40 | 0.40-0.40 | 1.0000 | 1.00 | 2.00 |" in lines
+    assert ("| ogre-800x600 | 124008 | 800x600 | gouraud | 4.0 | 10.0 | 0.40 | 0.40-0.40 | 1.0000 | 1.00 | 2.00 |"
+            in lines)
     assert lines[-1] == "| ogre-800x600 | 800x600 | 0.50 | 0.67 | 1.00 | 1.00 |"

@@ -128,7 +128,8 @@ def _run_children(device, out: Path) -> dict:
             cpus = set(sorted(os.sched_getaffinity(0))[:threads])
         running[threads] = subprocess.Popen([sys.executable, "-c", code, str(ROOT), str(out / f"threads-{threads}")],
                                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                            text=True, preexec_fn=cpus and (lambda cpus=cpus: os.sched_setaffinity(0, cpus)))
+                                            text=True,
+                                            preexec_fn=cpus and (lambda cpus=cpus: os.sched_setaffinity(0, cpus)))
     failures = []
     for threads, child in running.items():
         output, _ = child.communicate(timeout=300)

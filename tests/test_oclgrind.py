@@ -1,7 +1,7 @@
 """Every kernel runs clean under Oclgrind, an OpenCL simulator that reports out-of-bounds accesses and data
 races: a small scene (with near-plane clipping and the overflow of clipped pieces) drawn by each stage and each
-method, with every per-pixel output, at 4 and 16 samples, and an orthographic view, in a subprocess, so that a report or a crash of
-the simulator fails the test and nothing else."""
+method, with every per-pixel output, at 4 and 16 samples, and an orthographic view, in a subprocess, so that a
+report or a crash of the simulator fails the test and nothing else."""
 import os
 import re
 import subprocess

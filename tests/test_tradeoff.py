@@ -24,8 +24,8 @@ def test_tradeoff_writes_one_row_per_variant_and_its_files(tmp_path, monkeypatch
         reader = csv.DictReader(f)
         rows = list(reader)
     assert reader.fieldnames == ["scene", "method", "model", "precision", "math", "renormalize", "kernels",
-                                 "samples", "sample_shading", "ms", "rounds", "x_baseline", "x_low", "x_high", "ssim", "psnr",
-                                 "max_abs", "ssim_exact"]
+                                 "samples", "sample_shading", "ms", "rounds", "x_baseline", "x_low", "x_high", "ssim",
+                                 "psnr", "max_abs", "ssim_exact"]
     expected = tradeoff.bench_variants(has_fp64)
     # every variant at one sample, and each method's accurate path at 4 and 16 samples (flat's once)
     assert len(rows) == len(expected) == (32 if has_fp64 else 16) + 10
