@@ -20,7 +20,7 @@ from clshade.device_choice import choose_device
 from clshade.errors import DeviceError, UsageError
 from clshade.outputs import PLANES, Frame, plane_count, unpack_planes, validate_outputs
 from clshade.packing import pack_lights, pack_materials, pack_meshes, pack_xforms
-from clshade.readback import draws_in_place, host_empty, in_place_buffer, read_copy, read_in_place
+from clshade.readback import HostTarget, enqueue_read, host_empty, host_target
 from clshade.scene import Camera, Light, Scene
 from clshade.scenefile import load_scene, validate_built_scene, validate_camera, validate_crop, validate_lights
 from clshade.stages import Plan, Step, make_plan
@@ -281,42 +281,49 @@ class Renderer:
         once, when the in-order queue has run everything. color: where to read a colour image into. On a device
         that shares the host's memory the image and planes are drawn where they are returned (clshade.readback)."""
         plan = self._plan(variant, writes)
-        queue = self.device.queue
         self._timeline = []
         *earlier, last = plan.steps   # only the last, the raster stage's, writes the image and planes (clshade.stages)
-        self._enqueue_steps(earlier)
-        # the host's arrays are made while the device runs the earlier stages
-        image = None
+        try:
+            self._enqueue_steps(earlier)
+            # the host's arrays are made while the device runs the earlier stages
+            targets = self._host_targets(plan, variant, writes, color)
+            with plan.drawing_into({t.argument: t.in_place for t in targets.values() if t.in_place is not None}):
+                self._enqueue_steps([last])
+            counts, done = self._enqueue_readback(targets.values())
+        except BaseException:
+            self.device.queue.finish()   # nothing enqueued may outlive the host arrays and buffers it writes
+            raise
+        images = {writes[0]: targets["image"].array} if "image" in targets else {}
+        planes = targets["planes"].array if "planes" in targets else None
+        in_place = [t.in_place for t in targets.values() if t.in_place is not None]
+        return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place])
+
+    def _host_targets(self, plan: Plan, variant: Variant, writes: tuple[str, ...], color: Optional[np.ndarray]
+                      ) -> dict[str, HostTarget]:
+        """Where the frame's image (its colour, or the coverage counts) and planes land on the host."""
+        targets = {}
         if writes == COVERAGE_COUNT or "color" in writes:
             image = color if color is not None else host_empty(self._output_shape(writes[0]),
                                                                _image_dtype(variant, writes))
-        planes = host_empty((plane_count(writes) * self.width * self.height,), np.int32) if plane_count(writes) \
-            else None
-        # an image in place only where its rows are not padded: the shading writes whole runs of pixels
-        in_place = {name: in_place_buffer(self.device.context, array)
-                    for name, array in (("image", image if plan.row_pitch == self.width else None), ("planes", planes))
-                    if array is not None and draws_in_place(self.device.info, array)}
-        if in_place:
-            plan.draw_into(in_place.get("image", plan.image), in_place.get("planes", plan.planes))
-        try:
-            self._enqueue_steps([last])
-        finally:
-            if in_place:
-                plan.draw_into_own()   # the in-place buffers are released with the job
+            targets["image"] = host_target(self.device, "image", image, plan.image, plan.row_pitch)
+        if plane_count(writes):
+            planes = host_empty((plane_count(writes) * self.width * self.height,), np.int32)
+            targets["planes"] = host_target(self.device, "planes", planes, plan.planes)
+        return targets
+
+    def _enqueue_readback(self, targets: Iterable[HostTarget]) -> tuple[np.ndarray, cl.Event]:
+        """Enqueues the readback of the frame's counts and targets: the counts and the last event."""
+        queue = self.device.queue
         # the counts first: on PoCL a copy into host memory returns only once the frame has run, so a copy enqueued
         # after it would wait for the frame, where it could have been enqueued while the frame ran
         counts = np.empty((), dtype=layout.frame_counts_dtype)
         done = cl.enqueue_copy(queue, counts, self.buffers.named["counts"], is_blocking=False)
-        for name, array, own, row_pitch in (("image", image, plan.image, plan.row_pitch),
-                                            ("planes", planes, plan.planes, None)):
-            if array is None:
-                continue
-            done = (read_in_place(queue, in_place[name], array.nbytes) if name in in_place
-                    else read_copy(queue, array, own, row_pitch))
+        for target in targets:
+            events = enqueue_read(queue, target)
+            done = events[-1]
             if self.device.profile:
-                self._timeline.append(("readback", done))
-        images = {} if image is None else {writes[0]: image}
-        return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place.values()])
+                self._timeline += [("readback", event) for event in events]
+        return counts, done
 
     def _enqueue_steps(self, steps: Sequence[Step]) -> None:
         for stage, enqueue in steps:
@@ -343,9 +350,9 @@ class _Job(NamedTuple):
     images: dict[str, np.ndarray]    # the colour (or coverage) image, as read back
     planes: Optional[np.ndarray]     # the other outputs' int32 planes, as read back
     counts: np.ndarray               # its frame_counts_t
-    done: cl.Event                   # its last copy: the queue runs in order, so all of it has run then
+    done: cl.Event                   # its last command: the queue runs in order, so all of it has run then
     frame: np.ndarray                # its frame_params_t, with the capacities it was drawn with
-    keep: list                       # host arrays written to the device without blocking, buffers drawn in place
+    keep: list[Union[np.ndarray, cl.Buffer]]   # host arrays written without blocking, buffers drawn in place
 
 
 COLOR = ("color",)

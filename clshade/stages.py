@@ -9,8 +9,9 @@ A kernel's arguments are set by the names its source declares, from the frame's 
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional
+from typing import Callable, Iterator, Mapping, Optional
 
 import numpy as np
 import pyopencl as cl
@@ -87,20 +88,28 @@ class Plan:
             kernel.set_arg(0, frame)
         self.frame, self.view = frame, view
 
-    def draw_into(self, image: cl.Buffer, planes: cl.Buffer) -> None:
-        """The buffers the next enqueued frame writes its image and planes into (an enqueued kernel keeps the
-        arguments it was enqueued with)."""
+    @contextmanager
+    def drawing_into(self, buffers: Mapping[str, cl.Buffer]) -> Iterator[None]:
+        """The commands enqueued inside write the outputs named in `buffers` ("image", "planes": the kernels'
+        arguments) there instead of into the plan's own; afterwards the kernels hold the plan's own again (an
+        enqueued kernel keeps the arguments it was enqueued with), so that none keeps a buffer released with the
+        frame."""
+        try:
+            self._set_outputs(buffers)
+            yield
+        finally:
+            self._set_outputs({name: self.image if name == "image" else self.planes for name in buffers})
+
+    def _set_outputs(self, buffers: Mapping[str, cl.Buffer]) -> None:
         for kernel, index, name in self.output_arguments:
-            kernel.set_arg(index, image if name == "image" else planes)
-
-    def draw_into_own(self) -> None:
-        """draw_into() the plan's own buffers, so that no kernel keeps a buffer that may be released."""
-        self.draw_into(self.image, self.planes)
+            if name in buffers:
+                kernel.set_arg(index, buffers[name])
 
 
-def _bound_kernel(device: ComputeDevice, stage: Stage, options: list[str], values: Mapping[str, object]) -> cl.Kernel:
+def _bound_kernel(device: ComputeDevice, stage: Stage, options: list[str], values: Mapping[str, object],
+                  arguments: tuple[str, ...]) -> cl.Kernel:
     kernel = cl.Kernel(device.program(stage.source, options), stage.kernel)
-    for index, name in enumerate(kernel_arguments(stage.source, stage.kernel)):
+    for index, name in enumerate(arguments):
         if name not in values:
             raise DeviceError(f"{stage.source}: {stage.kernel} takes an argument {name!r}, which the host does "
                               f"not have (clshade.buffers names them)")
@@ -129,10 +138,11 @@ def make_plan(device: ComputeDevice, variant: Variant, writes: tuple[str, ...], 
     for stage in stages_of(variant, writes):
         if stage is SETUP:
             steps += [(None, _fill(buffers[name])) for name in ZEROED_BEFORE_SETUP]
-        kernel = _bound_kernel(device, stage, stage.options(variant, writes), values)
+        arguments = kernel_arguments(stage.source, stage.kernel)
+        kernel = _bound_kernel(device, stage, stage.options(variant, writes), values, arguments)
         kernels.append(kernel)
-        output_arguments += [(kernel, index, name) for index, name in
-                             enumerate(kernel_arguments(stage.source, stage.kernel)) if name in ("image", "planes")]
+        output_arguments += [(kernel, index, name) for index, name in enumerate(arguments)
+                             if name in ("image", "planes")]
         steps.append((stage.timing, _launch(kernel, stage.work_items(frame, variant), stage.group)))
     # the Renderer makes the host's arrays while the stages before the last run
     assert all(kernel is kernels[-1] for kernel, _, _ in output_arguments), "only the last stage writes outputs"

@@ -1,5 +1,6 @@
 """Reading a frame back (clshade.readback): drawn in place where the device shares the host's memory, copied
 otherwise, with the same bits either way."""
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from clshade import Renderer
 from clshade import readback
 from clshade.outputs import OUTPUTS
+from clshade.scene import Camera
 from tests.scenes import torus_scene
 
 
@@ -34,23 +36,36 @@ def test_only_contiguous_aligned_arrays_on_a_device_sharing_host_memory_are_draw
 
 @pytest.mark.parametrize("width", [64, 61])   # 61: the colour's rows are padded on the device, so it is copied
 def test_frames_drawn_in_place_and_copied_have_the_same_bits(device, monkeypatch, width):
-    renderer = Renderer(torus_scene(48).with_options(size=(width, 48)), device=device)
-    copied_dtypes, forced = [], []
-    real_copy, real_in_place = readback.read_copy, readback.draws_in_place
-    monkeypatch.setattr("clshade.renderer.read_copy",
-                        lambda queue, array, *rest: copied_dtypes.append(array.dtype) or real_copy(queue, array, *rest))
-    monkeypatch.setattr("clshade.renderer.draws_in_place", lambda *args: not forced and real_in_place(*args))
+    scene = torus_scene(48).with_options(size=(width, 48))
+    moved = Camera(eye=(2.0, 1.0, 2.0), target=(0.0, 0.2, 0.0), fov_y=40.0)
+    renderer = Renderer(scene, device=device)
+    copied, forced = [], []
+    real_read, real_in_place = readback.enqueue_read, readback.draws_in_place
+
+    def recording_read(queue, target):
+        if target.in_place is None:
+            copied.append(target.argument)
+        return real_read(queue, target)
+    monkeypatch.setattr("clshade.renderer.enqueue_read", recording_read)
+    monkeypatch.setattr("clshade.readback.draws_in_place", lambda *args: not forced and real_in_place(*args))
     for dtype in (np.uint8, np.float32):
-        copied_dtypes.clear()
-        in_place = renderer.render(dtype=dtype, outputs=OUTPUTS)
+        copied.clear()
+        first = renderer.render(dtype=dtype, outputs=OUTPUTS)
         if device.device.host_unified_memory:
-            # the other outputs' planes are drawn in place, and the colour where its rows are the image's
-            assert copied_dtypes == ([] if width == 64 else [np.dtype(dtype)])
+            # the planes are drawn in place, and the colour where its rows are the image's
+            assert copied == ([] if width == 64 else ["image"])
+        # another view, copied: had the plan kept the first frame's in-place buffers, it would draw into `first`
         forced.append(True)
-        copied = renderer.render(dtype=dtype, outputs=OUTPUTS)
+        renderer.update(camera=moved)
+        other = renderer.render(dtype=dtype, outputs=OUTPUTS)
         forced.clear()
-        # a frame in place after a copied one: the plan drew into its own buffers in between
+        renderer.update(camera=scene.camera)
         again = renderer.render(dtype=dtype, outputs=OUTPUTS)
+        fresh = Renderer(dataclasses.replace(scene, camera=moved), device=device).render(dtype=dtype,
+                                                                                         outputs=OUTPUTS)
         for name in OUTPUTS:
-            np.testing.assert_array_equal(in_place[name], copied[name], err_msg=name)
-            np.testing.assert_array_equal(again[name], copied[name], err_msg=name)
+            np.testing.assert_array_equal(again[name], first[name], err_msg=name)
+            np.testing.assert_array_equal(other[name], fresh[name], err_msg=name)
+    counts = renderer.coverage_counts()
+    forced.append(True)
+    np.testing.assert_array_equal(renderer.coverage_counts(), counts)
