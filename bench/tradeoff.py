@@ -195,9 +195,8 @@ def time_scenes(cases: Sequence[Case], rounds: int, device: Optional[str], clien
 
     def take(k: int, result: tuple[list[dict], np.ndarray, str]) -> None:
         variants, drawn, device_labels[k] = result
-        if chosen[k] is not None and variants != chosen[k]:
-            raise RuntimeError(f"{cases[k].name}: its passes ran on devices with different variants (float64 on "
-                               f"one, not on another): time it on workers with the same device")
+        if chosen[k] is not None:
+            _same_variants(cases[k], chosen[k], variants, "its passes")
         chosen[k] = variants
         times[k].append(drawn)
 
@@ -210,6 +209,13 @@ def time_scenes(cases: Sequence[Case], rounds: int, device: Optional[str], clien
         take(k, _on(client, time_scene, case.scene, device, extra, np.concatenate(times[k], axis=1)))
     return [(variants, np.concatenate(mine, axis=1), device_label)
             for variants, mine, device_label in zip(chosen, times, device_labels)]
+
+
+def _same_variants(case: Case, mine: list[dict], other: list[dict], what: str) -> None:
+    """Refuses results of one scene from devices with different variants (float64 on one, not on another)."""
+    if other != mine:
+        raise RuntimeError(f"{case.name}: {what} ran on devices with different variants (float64 on one, not on "
+                           f"another): use workers with the same device")
 
 
 def _on(client, function: Callable, *args):
@@ -466,9 +472,7 @@ def run(scenes: Sequence[str], size: tuple[int, int], rounds: int, out_dir: Path
     rows = []
     for case, (chosen, times, device_label) in zip(cases, timed):
         drawn, images_of = _on(client, draw_variants, case.scene, device)   # a scene at a time: 1 GB at 1080p
-        if drawn != chosen:
-            raise RuntimeError(f"{case.name}: its images were drawn on a device with other variants than its "
-                               f"timings (float64): use workers with the same device")
+        _same_variants(case, chosen, drawn, "its images and its timings")
         case_rows, images = accuracy_rows(case, chosen, times, images_of)
         rows += case_rows
         plot_gouraud_vs_phong(case, images, out_dir / f"gouraud_vs_phong_{case.name}.png")

@@ -31,7 +31,7 @@ class HostTarget(NamedTuple):
     argument: str                   # the kernels' argument that writes it: "image" or "planes"
     array: np.ndarray               # what the caller gets
     own: cl.Buffer                  # the plan's device buffer for it, copied from where it is not drawn in place
-    row_pitch: Optional[int]        # of `own`, in elements, where its rows may be longer than the array's
+    row_pitch: Optional[int]        # of `own`, in elements, where its rows are longer than the array's
     in_place: Optional[cl.Buffer]   # a buffer that is `array`'s memory, where the device draws there
 
 
@@ -39,9 +39,10 @@ def host_target(device: ComputeDevice, argument: str, array: np.ndarray, own: cl
                 row_pitch: Optional[int] = None) -> HostTarget:
     """`array` as the destination of the output `own` holds: drawn in place where the device can write it where
     it lies and the rows are the array's (the shading writes whole runs of pixels past a padded row's end)."""
-    rows_fit = row_pitch is None or row_pitch == array.shape[1]
+    if row_pitch is not None and row_pitch == array.shape[1]:
+        row_pitch = None
     in_place = (cl.Buffer(device.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=array)
-                if rows_fit and draws_in_place(device.info, array) else None)
+                if row_pitch is None and draws_in_place(device.info, array) else None)
     return HostTarget(argument, array, own, row_pitch, in_place)
 
 
@@ -62,7 +63,7 @@ def enqueue_read(queue: cl.CommandQueue, target: HostTarget) -> list[cl.Event]:
                                                 (target.array.nbytes,), np.uint8, is_blocking=False)
         return [mapping, mapped.base.release(queue)]
     array, height = target.array, target.array.shape[0]
-    if target.row_pitch is None or target.row_pitch == array.shape[1]:
+    if target.row_pitch is None:
         return [cl.enqueue_copy(queue, array, target.own, is_blocking=False)]
     row_bytes = array.nbytes // height
     buffer_row_bytes = row_bytes // array.shape[1] * target.row_pitch

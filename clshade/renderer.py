@@ -34,8 +34,8 @@ class Renderer:
     without touching them; `render()` draws a frame (`outputs=`: its per-pixel outputs, docs/outputs.md), and
     `render_many(cameras)` / `iter_views(cameras)` the frames of many views. crop=(x0, y0, width, height) draws
     only that rectangle of the image (pixel for pixel the full frame's), e.g. for a quick probe at full
-    resolution. device: a
-    name or DeviceInfo (see clshade.device), or a ComputeDevice to share with other renderers.
+    resolution. device: a name or DeviceInfo (see clshade.device), or a ComputeDevice to share with other
+    renderers.
     """
 
     def __init__(self, scene: Union[Scene, str, Path], *,
@@ -287,7 +287,8 @@ class Renderer:
             self._enqueue_steps(earlier)
             # the host's arrays are made while the device runs the earlier stages
             targets = self._host_targets(plan, variant, writes, color)
-            with plan.drawing_into({t.argument: t.in_place for t in targets.values() if t.in_place is not None}):
+            in_place = {t.argument: t.in_place for t in targets.values() if t.in_place is not None}
+            with plan.drawing_into(in_place):
                 self._enqueue_steps([last])
             counts, done = self._enqueue_readback(targets.values())
         except BaseException:
@@ -295,8 +296,7 @@ class Renderer:
             raise
         images = {writes[0]: targets["image"].array} if "image" in targets else {}
         planes = targets["planes"].array if "planes" in targets else None
-        in_place = [t.in_place for t in targets.values() if t.in_place is not None]
-        return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place])
+        return _Job(writes, images, planes, counts, done, plan.frame, [*keep, *in_place.values()])
 
     def _host_targets(self, plan: Plan, variant: Variant, writes: tuple[str, ...], color: Optional[np.ndarray]
                       ) -> dict[str, HostTarget]:
